@@ -18,3 +18,8 @@ add_custom_command(
   COMMENT "Generating Python protocol module")
 add_custom_target(liftgym_proto_python ALL
                   DEPENDS ${LIFTGYM_PYTHON_GEN_DIR}/liftgym_pb2.py)
+
+# Conversion between the wire messages and the env layer's types, shared by server and clients.
+liftgym_add_library(liftgym_wire wire
+  SOURCES src/convert.cc
+  PUBLIC_LIBS liftgym::proto liftgym::env)

@@ -158,7 +158,9 @@ Jacobian6 Ur10Kinematics::GeometricJacobian(const JointVector& q) const {
 //    the target cannot be reached.
 //  * z1 is the y axis of frame 4; expressed in the flange frame it is
 //    (sin q5 cos q6, -sin q5 sin q6, cos q5). That fixes q5 up to sign (wrist branches) and q6
-//    unless sin q5 = 0 (wrist singularity: joints 4 and 6 aligned).
+//    unless sin q5 = 0. That is the wrist singularity: joint 6 becomes parallel to joints
+//    2, 3 and 4, so q6 can be traded against q2, q3, q4 (the d5 offset makes q4 move the
+//    wrist centre, so the planar joints follow too). We then fix q6 and solve the rest.
 //  * With q1, q5, q6 known, T14 = A1^-1 T06 A6^-1 A5^-1 = A2 A3 A4 is a planar two-link arm
 //    plus a rotation q2 + q3 + q4 about z1: the law of cosines gives q3 (elbow branches), then
 //    q2 and q4 follow.
@@ -174,7 +176,7 @@ IkResult Ur10Kinematics::SolveIk(const Eigen::Isometry3d& tool_target,
 
   IkResult result;
   int branches_outside_limits = 0;
-  int branches_singular_dropped = 0;
+  int branches_singular_unsolved = 0;
 
   const double planar_radius_sq =
       wrist_centre.x() * wrist_centre.x() + wrist_centre.y() * wrist_centre.y();
@@ -204,7 +206,7 @@ IkResult Ur10Kinematics::SolveIk(const Eigen::Isometry3d& tool_target,
       if (singular) {
         result.wrist_singularity_encountered = true;
         if (!options.allow_wrist_singularity) {
-          ++branches_singular_dropped;
+          ++branches_singular_unsolved;
           continue;
         }
       }
@@ -221,7 +223,12 @@ IkResult Ur10Kinematics::SolveIk(const Eigen::Isometry3d& tool_target,
       const double q234 = std::atan2(link1_to_link4(1, 0), link1_to_link4(0, 0));
 
       double cos_q3 = (px * px + py * py - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
-      if (std::abs(cos_q3) > 1.0 + kBoundarySlack) continue;  // Too far (or too close).
+      if (std::abs(cos_q3) > 1.0 + kBoundarySlack) {
+        // Too far or too close for the planar arm. On a singular branch this may only be the
+        // chosen singular_q6, so report it as the singularity rather than out of reach.
+        if (singular) ++branches_singular_unsolved;
+        continue;
+      }
       cos_q3 = std::clamp(cos_q3, -1.0, 1.0);
       const double sin_q3_magnitude = std::sqrt(1.0 - cos_q3 * cos_q3);
 
@@ -262,7 +269,7 @@ IkResult Ur10Kinematics::SolveIk(const Eigen::Isometry3d& tool_target,
   if (result.solutions.empty()) {
     if (branches_outside_limits > 0) {
       result.status = IkStatus::kNoSolutionWithinLimits;
-    } else if (branches_singular_dropped > 0) {
+    } else if (branches_singular_unsolved > 0) {
       result.status = IkStatus::kWristSingularity;
     } else {
       result.status = IkStatus::kOutOfReach;
@@ -278,15 +285,30 @@ IkSeededResult Ur10Kinematics::SolveIkClosestToSeed(const Eigen::Isometry3d& too
   IkOptions options;
   options.wrist_singularity_threshold = wrist_singularity_threshold;
   options.allow_wrist_singularity = true;
-  options.singular_q6 = seed(5);  // Only q4 + q6 (or q4 - q6) matters there; keep q6 still.
-  const IkResult all = SolveIk(tool_target, options);
+
+  // At a wrist singularity q6 is free within some range; keep it at the seed if possible,
+  // otherwise try values spreading out from the seed in steps of 30 degrees.
+  std::vector<IkSolution> candidates;
+  IkResult last;
+  for (int attempt = 0; attempt <= 12; ++attempt) {
+    const int k = (attempt + 1) / 2 * (attempt % 2 == 1 ? 1 : -1);  // 0, 1, -1, 2, -2, ...
+    options.singular_q6 = seed(5) + k * kPi / 6;
+    last = SolveIk(tool_target, options);
+    candidates.insert(candidates.end(), last.solutions.begin(), last.solutions.end());
+    if (!last.wrist_singularity_encountered) break;  // q6 choice did not matter.
+    const bool singular_branch_solved =
+        std::any_of(last.solutions.begin(), last.solutions.end(), [&](const IkSolution& s) {
+          return std::abs(std::sin(s.q(4))) < wrist_singularity_threshold;
+        });
+    if (singular_branch_solved) break;
+  }
 
   IkSeededResult best;
-  best.status = all.status;
-  best.reason = all.reason;
+  best.status = last.status;
+  best.reason = last.reason;
   const JointVector lower = parameters_.LowerLimits(), upper = parameters_.UpperLimits();
   double best_distance = std::numeric_limits<double>::infinity();
-  for (const IkSolution& solution : all.solutions) {
+  for (const IkSolution& solution : candidates) {
     JointVector near_seed;
     bool fits = true;
     for (int j = 0; j < kNumJoints && fits; ++j) {

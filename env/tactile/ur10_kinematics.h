@@ -99,8 +99,8 @@ enum class IkStatus {
   kOk,
   kOutOfReach,              ///< No branch can place the wrist: target too far, or too close to
                             ///< the base axis (wrist centre inside the radius-d4 cylinder).
-  kWristSingularity,        ///< Every reachable branch has sin(q5) ~ 0: q4 and q6 are coupled
-                            ///< and not determined individually (see IkOptions).
+  kWristSingularity,        ///< Every remaining branch has sin(q5) ~ 0: joint 6 is parallel to
+                            ///< joints 2-4, so the solution is not isolated (see IkOptions).
   kNoSolutionWithinLimits,  ///< Solutions exist but none fits the joint position limits.
 };
 
@@ -126,10 +126,12 @@ struct IkSolution {
 };
 
 struct IkOptions {
-  /// |sin(q5)| below this counts as a wrist singularity (joint 4 and 6 axes aligned).
+  /// |sin(q5)| below this counts as a wrist singularity (joint 6 parallel to joints 2-4).
   double wrist_singularity_threshold = 1e-9;
   /// If false, singular branches are dropped (and reported when nothing else remains).
-  /// If true, they are solved with q6 fixed to singular_q6 and q4 taking up the rest.
+  /// If true, they are solved with q6 fixed to singular_q6 and q2, q3, q4 taking up the rest;
+  /// only some q6 values work (a branch whose planar arm cannot then reach is dropped and
+  /// counted as singular).
   bool allow_wrist_singularity = false;
   double singular_q6 = 0.0;
 };
@@ -223,7 +225,8 @@ class Ur10Kinematics {
 
   /// Closed-form IK, then for each branch the 2 pi-equivalent joint values within the limits
   /// nearest the seed; returns the branch nearest the seed. At a wrist singularity q6 is
-  /// kept at the seed's value.
+  /// kept at the seed's value if the target stays reachable that way, otherwise the first
+  /// workable value in 30-degree steps away from it is used.
   IkSeededResult SolveIkClosestToSeed(const Eigen::Isometry3d& tool_target,
                                       const JointVector& seed,
                                       double wrist_singularity_threshold = 1e-9) const;

@@ -242,7 +242,7 @@ TEST(Ur10Jacobian, MatchesFiniteDifferencesOfForwardKinematics) {
 }
 
 void ExpectRoundTrip(const Ur10Kinematics& kinematics, std::mt19937_64& rng, int trials) {
-  int total_solutions = 0;
+  int poses_with_all_eight = 0;
   for (int trial = 0; trial < trials; ++trial) {
     const JointVector q = RandomConfiguration(rng, kinematics.parameters());
     const Eigen::Isometry3d target = kinematics.ToolPose(q);
@@ -259,10 +259,13 @@ void ExpectRoundTrip(const Ur10Kinematics& kinematics, std::mt19937_64& rng, int
       if (SameModulo2Pi(solution.q, q, 1e-7)) found_original = true;
     }
     EXPECT_TRUE(found_original) << "trial " << trial << " q " << q.transpose();
-    total_solutions += static_cast<int>(ik.solutions.size());
+    // Both elbow branches share cos q3, so away from degenerate poses solutions come in pairs.
+    EXPECT_EQ(ik.solutions.size() % 2, 0u) << "trial " << trial;
+    if (ik.solutions.size() == 8) ++poses_with_all_eight;
   }
-  // A generic pose of a UR arm has 8 solutions; random poses should nearly always have all.
-  EXPECT_GT(total_solutions, 7 * trials);
+  // Sanity bound, not a derived fact: other shoulder/wrist branches are often out of reach,
+  // but most random poses of the full workspace keep all eight (about 79% in a 20000 sample).
+  EXPECT_GT(poses_with_all_eight, trials / 2);
 }
 
 TEST(Ur10AnalyticIk, RoundTripRandomConfigurations) {
@@ -348,8 +351,8 @@ TEST(Ur10AnalyticIk, ReportsNoSolutionWithinLimits) {
   narrow.position_upper[0] = 0.2;
   const Ur10Kinematics narrow_kinematics(narrow);
   const Ur10Kinematics full_kinematics;
-  // Reachable with q1 = 1.5, but neither shoulder branch (1.5 or about 1.5 + pi - 0.28)
-  // has a 2 pi-equivalent within +-0.2.
+  // Reachable with q1 = 1.5; the other shoulder branch differs by pi - 2 asin(d4 / r), more
+  // than 2 rad here, so neither branch has a 2 pi-equivalent within +-0.2.
   const Eigen::Isometry3d target = full_kinematics.ToolPose(Joints(1.5, -1.0, 1.0, -0.5, 1.0, 0.3));
   ASSERT_TRUE(full_kinematics.SolveIk(target).ok());
   const IkResult ik = narrow_kinematics.SolveIk(target);
@@ -372,10 +375,11 @@ TEST(Ur10AnalyticIk, ElbowLimitKeepsOnlyInRangeBranches) {
   }
 }
 
-TEST(Ur10AnalyticIk, WristSingularityIsReportedAndCanBeResolved) {
+TEST(Ur10AnalyticIk, WristSingularityIsReportedWhenEveryBranchIsSingular) {
   const Ur10Kinematics kinematics;
-  // Arm straight up with q5 = 0: joints 4 and 6 are aligned, and the wrist centre lies on
-  // the d4 cylinder so both shoulder branches coincide; every branch is singular.
+  // Arm straight up with q5 = 0: joint 6 is parallel to joints 2-4, and the wrist centre
+  // (0, -d4, ...) is exactly d4 from the base axis, so both shoulder branches coincide and
+  // every branch is singular.
   const JointVector q = Joints(0, -kPi / 2, 0, -kPi / 2, 0, 0);
   const Eigen::Isometry3d target = kinematics.ToolPose(q);
   const IkResult strict = kinematics.SolveIk(target);
@@ -384,21 +388,64 @@ TEST(Ur10AnalyticIk, WristSingularityIsReportedAndCanBeResolved) {
   EXPECT_EQ(strict.reason, "wrist singularity");
   EXPECT_TRUE(strict.wrist_singularity_encountered);
 
+  // Allowed, with q6 at its true value, the configuration itself comes back.
   IkOptions allow;
   allow.allow_wrist_singularity = true;
-  allow.singular_q6 = 0.4;
   const IkResult resolved = kinematics.SolveIk(target, allow);
   ASSERT_TRUE(resolved.ok());
+  bool found_original = false;
   for (const IkSolution& s : resolved.solutions) {
-    EXPECT_NEAR(s.q(5), 0.4, 1e-12);
+    EXPECT_LT(PoseDistance(kinematics.ToolPose(s.q), target), 1e-9);
+    if (SameModulo2Pi(s.q, q, 1e-7)) found_original = true;
+  }
+  EXPECT_TRUE(found_original);
+
+  // The elbow is straight here, so turning q6 away from 0 would need a longer arm: with
+  // q6 = 0.4 the singular branches cannot be solved, and that is reported as the singularity.
+  allow.singular_q6 = 0.4;
+  const IkResult stretched = kinematics.SolveIk(target, allow);
+  EXPECT_FALSE(stretched.ok());
+  EXPECT_EQ(stretched.status, IkStatus::kWristSingularity);
+}
+
+TEST(Ur10AnalyticIk, WristSingularityOnOneShoulderBranch) {
+  const Ur10Kinematics kinematics;
+  // q5 = 0 with a bent elbow: the matching shoulder branch is singular, the other shoulder
+  // branch has cos q5 = cos(q1' - q1) != +-1 and is regular.
+  const JointVector q = Joints(0.3, -1.0, 1.2, -0.5, 0.0, 0.7);
+  const Eigen::Isometry3d target = kinematics.ToolPose(q);
+
+  const IkResult strict = kinematics.SolveIk(target);
+  ASSERT_TRUE(strict.ok());
+  EXPECT_TRUE(strict.wrist_singularity_encountered);
+  for (const IkSolution& s : strict.solutions) {
+    EXPECT_GT(std::abs(std::sin(s.q(4))), 1e-3);  // Only regular branches were kept.
     EXPECT_LT(PoseDistance(kinematics.ToolPose(s.q), target), 1e-9);
   }
-  const JointVector seed = Joints(0.01, -1.5, 0.02, -1.6, 0.01, 0.3);
+
+  // Self-motion: with q6 = 0.9 instead of 0.7, q2-q4 re-solve and still reach the pose.
+  IkOptions allow;
+  allow.allow_wrist_singularity = true;
+  allow.singular_q6 = 0.9;
+  const IkResult moved = kinematics.SolveIk(target, allow);
+  int singular_solutions = 0;
+  for (const IkSolution& s : moved.solutions) {
+    EXPECT_LT(PoseDistance(kinematics.ToolPose(s.q), target), 1e-9) << s.q.transpose();
+    if (std::abs(std::sin(s.q(4))) < 1e-6) {
+      ++singular_solutions;
+      EXPECT_NEAR(s.q(5), 0.9, 1e-12);
+    }
+  }
+  EXPECT_GT(singular_solutions, 0);
+
+  // Seeded: q6 stays where the seed has it, the pose is still reached exactly.
+  const JointVector seed = Joints(0.32, -0.98, 1.18, -0.52, 0.01, 0.75);
   const IkSeededResult seeded = kinematics.SolveIkClosestToSeed(target, seed);
   ASSERT_TRUE(seeded.ok());
-  EXPECT_NEAR((*seeded.q)(5), 0.3, 1e-12);  // q6 stays at the seed; q4 absorbs the rest.
-  EXPECT_NEAR((*seeded.q)(3), -kPi / 2 - 0.3, 1e-7);
+  EXPECT_NEAR((*seeded.q)(5), 0.75, 1e-12);
+  EXPECT_LT(std::abs(std::sin((*seeded.q)(4))), 1e-6);
   EXPECT_LT(PoseDistance(kinematics.ToolPose(*seeded.q), target), 1e-9);
+  EXPECT_LT(seeded.distance_to_seed, 0.3);
 }
 
 TEST(Ur10DampedLeastSquares, ConvergesFromNearbySeedWithinLimits) {
@@ -508,11 +555,13 @@ TEST(Ur10VelocityLimits, ZeroMoveAndBadArguments) {
 
 TEST(WrapIntoLimitsNear, PicksRepresentativeNearReference) {
   const double two_pi = 2 * kPi;
-  EXPECT_NEAR(*WrapIntoLimitsNear(0.5, -two_pi, two_pi, 6.0), 0.5 + two_pi, 1e-15);
+  // Within +-2 pi, 0.5 has the representatives 0.5 and 0.5 - 2 pi = -5.78.
+  EXPECT_NEAR(*WrapIntoLimitsNear(0.5, -two_pi, two_pi, 6.0), 0.5, 1e-15);
   EXPECT_NEAR(*WrapIntoLimitsNear(0.5, -two_pi, two_pi, -4.0), 0.5 - two_pi, 1e-15);
+  EXPECT_NEAR(*WrapIntoLimitsNear(-0.5, -two_pi, two_pi, 6.0), two_pi - 0.5, 1e-15);
   EXPECT_NEAR(*WrapIntoLimitsNear(0.5 + 2 * two_pi, -two_pi, two_pi, 0.0), 0.5, 1e-12);
   // Reference far outside the limits: the nearest value that still fits.
-  EXPECT_NEAR(*WrapIntoLimitsNear(0.5, -two_pi, two_pi, 100.0), 0.5 + two_pi, 1e-15);
+  EXPECT_NEAR(*WrapIntoLimitsNear(-0.5, -two_pi, two_pi, 100.0), two_pi - 0.5, 1e-15);
   // No representative of 3 inside [-1, 1].
   EXPECT_FALSE(WrapIntoLimitsNear(3.0, -1.0, 1.0, 0.0).has_value());
   // Exactly on a limit is accepted.

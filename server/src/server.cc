@@ -1,0 +1,262 @@
+#include "liftgym/server/server.h"
+
+#include <sys/eventfd.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <deque>
+#include <mutex>
+#include <unordered_map>
+#include <zmq.hpp>
+#include <zmq_addon.hpp>
+
+namespace liftgym::server {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+void LogToStderr(const std::string& line) {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  std::fprintf(stderr, "%s liftgym: %s\n", stamp, line.c_str());
+}
+
+std::string HexId(std::string_view id) {
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  for (unsigned char c : id) {
+    out += digits[c >> 4];
+    out += digits[c & 15];
+  }
+  return out;
+}
+
+// One request waiting for, or in, its session's turn.
+struct Job {
+  bool delimiter = false;  // the peer is a REQ socket: echo the empty frame
+  std::string payload;
+  std::string framing_error;  // when set, the reply is this error and payload is ignored
+};
+
+struct PeerSession {
+  explicit PeerSession(std::string routing_id)
+      : id(std::move(routing_id)), session(HexId(id)) {}
+  std::string id;
+  Session session;
+  std::deque<Job> queue;
+  bool busy = false;  // a job of this session is on a worker; only the I/O thread changes it
+  Clock::time_point last_active = Clock::now();
+};
+
+struct Completion {
+  std::shared_ptr<PeerSession> peer;
+  bool delimiter;
+  std::string reply;
+};
+
+}  // namespace
+
+void RequireLocalEndpoint(const std::string& endpoint) {
+  if (endpoint.starts_with("ipc://") || endpoint.starts_with("inproc://")) return;
+  if (endpoint.starts_with("tcp://")) {
+    std::string host = endpoint.substr(6);
+    const auto colon = host.rfind(':');
+    if (colon != std::string::npos) host = host.substr(0, colon);
+    if (host.starts_with("127.") || host == "localhost" || host == "[::1]" || host == "::1") return;
+    Fail(ErrorCode::kInvalidArgument,
+         "bind endpoint '" + endpoint +
+             "' is not loopback; pass --allow-remote to serve other hosts (the protocol has no "
+             "authentication)");
+  }
+  Fail(ErrorCode::kInvalidArgument,
+       "bind endpoint '" + endpoint + "' is not tcp://, ipc:// or inproc://");
+}
+
+struct Server::Impl {
+  explicit Impl(ServerOptions opts)
+      : options(std::move(opts)),
+        log(options.log ? options.log : LogToStderr),
+        service(options.service, &pool, log),
+        pool(options.worker_threads),
+        router(context, zmq::socket_type::router) {
+    if (!options.allow_remote) RequireLocalEndpoint(options.bind);
+    if (options.service.max_message_bytes <= 0) {
+      Fail(ErrorCode::kInvalidArgument, "max_message_bytes must be positive");
+    }
+    wake_fd = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+    if (wake_fd < 0) Fail(ErrorCode::kInternal, "eventfd failed");
+    router.set(zmq::sockopt::linger, 0);
+    // Up to twice the cap still arrives, so that the peer gets an error reply naming the cap;
+    // beyond it ZeroMQ drops the connection and memory stays bounded.
+    router.set(zmq::sockopt::maxmsgsize, 2 * options.service.max_message_bytes);
+    router.set(zmq::sockopt::sndhwm, 0);
+    try {
+      router.bind(options.bind);
+    } catch (const zmq::error_t& e) {
+      ::close(wake_fd);
+      Fail(e.num() == EADDRINUSE ? ErrorCode::kUnavailable : ErrorCode::kInvalidArgument,
+           "cannot bind '" + options.bind + "': " + e.what());
+    }
+    bound = router.get(zmq::sockopt::last_endpoint);
+  }
+
+  ~Impl() { ::close(wake_fd); }
+
+  void Wake() {
+    const std::uint64_t one = 1;
+    // write(2) is async-signal-safe; a full counter still wakes the poller, so ignore the result.
+    [[maybe_unused]] auto n = ::write(wake_fd, &one, sizeof one);
+  }
+
+  void Receive() {
+    for (int budget = 0; budget < 1000; ++budget) {
+      std::vector<zmq::message_t> frames;
+      auto got = zmq::recv_multipart(router, std::back_inserter(frames), zmq::recv_flags::dontwait);
+      if (!got) return;
+      if (frames.empty()) continue;
+      std::string id = frames[0].to_string();
+      auto& slot = peers[id];
+      if (!slot) {
+        slot = std::make_shared<PeerSession>(id);
+        log("session " + slot->session.name + ": opened");
+      }
+      slot->last_active = Clock::now();
+      Job job;
+      std::size_t first = 1;
+      if (frames.size() >= 3 && frames[1].size() == 0) {
+        job.delimiter = true;
+        first = 2;
+      }
+      const std::size_t parts = frames.size() - first;
+      if (parts == 0) {
+        job.framing_error = "empty message: expected one frame holding a liftgym.v1.Request";
+      } else if (parts > 1) {
+        job.framing_error = "multi-frame message of " + std::to_string(parts) +
+                            " frames: a request is exactly one frame";
+      } else {
+        job.payload = frames[first].to_string();
+      }
+      slot->queue.push_back(std::move(job));
+      Dispatch(slot);
+    }
+  }
+
+  void Dispatch(const std::shared_ptr<PeerSession>& peer) {
+    if (peer->busy || peer->queue.empty()) return;
+    peer->busy = true;
+    Job job = std::move(peer->queue.front());
+    peer->queue.pop_front();
+    pool.Submit([this, peer, job = std::move(job)] {
+      std::string reply =
+          job.framing_error.empty()
+              ? service.HandleBytes(peer->session, job.payload)
+              : Service::ErrorBytes(0, ErrorCode::kInvalidArgument, job.framing_error);
+      {
+        std::lock_guard lock(completions_mutex);
+        completions.push_back({peer, job.delimiter, std::move(reply)});
+      }
+      Wake();
+    });
+  }
+
+  void SendCompletions() {
+    std::uint64_t counter;
+    [[maybe_unused]] auto n = ::read(wake_fd, &counter, sizeof counter);
+    std::deque<Completion> done;
+    {
+      std::lock_guard lock(completions_mutex);
+      done.swap(completions);
+    }
+    for (Completion& c : done) {
+      // A peer that has gone is silently skipped by ROUTER; its session is reaped later.
+      router.send(zmq::buffer(c.peer->id), zmq::send_flags::sndmore);
+      if (c.delimiter) router.send(zmq::message_t(), zmq::send_flags::sndmore);
+      router.send(zmq::buffer(c.reply), zmq::send_flags::none);
+      c.peer->busy = false;
+      c.peer->last_active = Clock::now();
+      Dispatch(c.peer);
+    }
+  }
+
+  void ReapIdle() {
+    const auto now = Clock::now();
+    for (auto it = peers.begin(); it != peers.end();) {
+      PeerSession& p = *it->second;
+      if (!p.busy && p.queue.empty() && now - p.last_active > options.idle_timeout) {
+        service.CloseSession(p.session, "reaped after " +
+                                            std::to_string(options.idle_timeout.count()) +
+                                            " ms idle");
+        it = peers.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+
+  void Run() {
+    log("serving liftgym.v1 on " + bound + " with " + std::to_string(pool.size()) +
+        " worker thread(s)");
+    auto next_reap = Clock::now();
+    const auto reap_period = std::min<Clock::duration>(std::chrono::seconds(1), options.idle_timeout);
+    while (!stop.load()) {
+      zmq::pollitem_t items[] = {{router.handle(), 0, ZMQ_POLLIN, 0},
+                                 {nullptr, wake_fd, ZMQ_POLLIN, 0}};
+      try {
+        zmq::poll(items, 2, std::chrono::milliseconds(200));
+      } catch (const zmq::error_t& e) {
+        if (e.num() == EINTR) continue;  // a signal: the loop condition decides
+        throw;
+      }
+      if (items[1].revents & ZMQ_POLLIN) SendCompletions();
+      if (items[0].revents & ZMQ_POLLIN) Receive();
+      if (Clock::now() >= next_reap) {
+        ReapIdle();
+        next_reap = Clock::now() + reap_period;
+      }
+    }
+    // Requests not yet started are dropped; in-flight ones finish and get their replies.
+    for (auto& [id, p] : peers) p->queue.clear();
+    for (;;) {
+      bool any_busy = false;
+      for (auto& [id, p] : peers) any_busy |= p->busy;
+      if (!any_busy) break;
+      zmq::pollitem_t item = {nullptr, wake_fd, ZMQ_POLLIN, 0};
+      zmq::poll(&item, 1, std::chrono::milliseconds(100));
+      SendCompletions();
+    }
+    for (auto& [id, p] : peers) service.CloseSession(p->session, "server shutting down");
+    peers.clear();
+    log("stopped");
+  }
+
+  ServerOptions options;
+  std::function<void(const std::string&)> log;
+  Service service;  // declared before the pool, so the pool's workers are joined first
+  ThreadPool pool;
+  zmq::context_t context;
+  zmq::socket_t router;
+  std::string bound;
+  int wake_fd = -1;
+  std::atomic<bool> stop{false};
+  std::unordered_map<std::string, std::shared_ptr<PeerSession>> peers;
+  std::mutex completions_mutex;
+  std::deque<Completion> completions;
+};
+
+Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
+Server::~Server() = default;
+const std::string& Server::endpoint() const { return impl_->bound; }
+void Server::Run() { impl_->Run(); }
+void Server::Stop() {
+  impl_->stop.store(true);
+  impl_->Wake();
+}
+
+}  // namespace liftgym::server
