@@ -1,0 +1,1 @@
+# built in clients/CMakeLists via proto; see tests/python
