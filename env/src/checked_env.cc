@@ -14,7 +14,7 @@ ResetResult CheckedEnv::Reset(std::optional<std::uint64_t> seed, const Value& op
   if (state_ == State::kClosed) Fail(ErrorCode::kFailedPrecondition, "reset of a closed env");
   if (!options.is_none() && !options.is_dict()) {
     Fail(ErrorCode::kInvalidArgument,
-         "reset options must be a dict, got a " + std::string(KindName(options.kind())));
+         "reset options must be a dict, got " + KindWithArticle(options.kind()));
   }
   state_ = State::kNeedsReset;  // stays so if the inner reset throws
   elapsed_steps_ = 0;

@@ -13,7 +13,7 @@ std::string KnownKeys(const Value& defaults) {
 }
 
 std::string Describe(const Value& v) {
-  return v.is_tensor() ? v.tensor().TypeString() + " tensor" : std::string(KindName(v.kind()));
+  return v.is_tensor() ? "a " + v.tensor().TypeString() + " tensor" : KindWithArticle(v.kind());
 }
 }  // namespace
 
@@ -21,7 +21,7 @@ Value MergeOptions(const Value& defaults, const Value& given, std::string_view c
   const std::string ctx(context);
   if (given.is_none()) return defaults;
   if (!given.is_dict()) {
-    Fail(ErrorCode::kInvalidArgument, ctx + "s must be a dict, got a " + Describe(given));
+    Fail(ErrorCode::kInvalidArgument, ctx + "s must be a dict, got " + Describe(given));
   }
   Value merged = defaults;
   for (std::size_t i = 0; i < given.size(); ++i) {
@@ -47,8 +47,8 @@ Value MergeOptions(const Value& defaults, const Value& given, std::string_view c
       converted = MergeOptions(*expected, value, ctx + " '" + key + "' field");
     }
     if (!ok) {
-      Fail(ErrorCode::kInvalidArgument, ctx + " '" + key + "' must be a " + Describe(*expected) +
-                                            ", got a " + Describe(value));
+      Fail(ErrorCode::kInvalidArgument, ctx + " '" + key + "' must be " + Describe(*expected) +
+                                            ", got " + Describe(value));
     }
     if (converted.kind() == Value::Kind::kNumber && !std::isfinite(converted.number())) {
       Fail(ErrorCode::kInvalidArgument, ctx + " '" + key + "' must be finite, got " +

@@ -59,7 +59,7 @@ std::string CheckTensorType(const Value& value, DType dtype, const std::vector<s
   std::string p(path);
   if (!value.is_tensor()) {
     return p + ": expected a " + std::string(DTypeName(dtype)) + ShapeString(shape) +
-           " tensor, got a " + std::string(KindName(value.kind()));
+           " tensor, got " + KindWithArticle(value.kind());
   }
   const Tensor& t = value.tensor();
   if (t.dtype() != dtype) {
@@ -224,9 +224,9 @@ std::string Space::Check(const Value& value, std::string_view path) const {
                  IsInteger(value.tensor().dtype())) {
         x = static_cast<std::int64_t>(value.tensor().AsDouble(0));
       } else {
-        return p + ": expected an integer for Discrete(" + std::to_string(n_) + "), got a " +
-               (value.is_tensor() ? value.tensor().TypeString() + " tensor"
-                                  : std::string(KindName(value.kind())));
+        return p + ": expected an integer for Discrete(" + std::to_string(n_) + "), got " +
+               (value.is_tensor() ? "a " + value.tensor().TypeString() + " tensor"
+                                  : KindWithArticle(value.kind()));
       }
       if (x < start_ || x >= start_ + n_) {
         return p + " = " + std::to_string(x) + " is outside Discrete values " +
@@ -259,7 +259,7 @@ std::string Space::Check(const Value& value, std::string_view path) const {
     }
     case Kind::kDict: {
       if (!value.is_dict()) {
-        return p + ": expected a dict, got a " + std::string(KindName(value.kind()));
+        return p + ": expected a dict, got " + KindWithArticle(value.kind());
       }
       for (const auto& key : value.keys()) {
         if (std::find(keys_.begin(), keys_.end(), key) == keys_.end()) {

@@ -17,6 +17,12 @@ std::string_view KindName(Value::Kind kind) {
   return "unknown";
 }
 
+std::string KindWithArticle(Value::Kind kind) {
+  const std::string_view name = KindName(kind);
+  const bool vowel = std::string_view("aeiou").find(name.front()) != std::string_view::npos;
+  return std::string(vowel ? "an " : "a ") + std::string(name);
+}
+
 Value Value::Of(Tensor tensor) {
   Value v;
   v.kind_ = Kind::kTensor;
@@ -55,8 +61,8 @@ Value Value::Dict() {
 
 void Value::RequireKind(Kind expected) const {
   if (kind_ != expected) {
-    Fail(ErrorCode::kInvalidArgument, "expected a " + std::string(KindName(expected)) +
-                                          " value, got a " + std::string(KindName(kind_)));
+    Fail(ErrorCode::kInvalidArgument, "expected " + KindWithArticle(expected) + " value, got " +
+                                          KindWithArticle(kind_));
   }
 }
 

@@ -106,7 +106,8 @@ std::vector<std::pair<std::string, std::string>> Connection::ListEnvs() {
   v1::Request request;
   request.mutable_list_envs();
   std::vector<std::pair<std::string, std::string>> out;
-  for (const auto& e : Call(request).list_envs().envs()) out.emplace_back(e.env_id(), e.description());
+  const v1::Response response = Call(request);
+  for (const auto& e : response.list_envs().envs()) out.emplace_back(e.env_id(), e.description());
   return out;
 }
 

@@ -68,5 +68,7 @@ class Value {
 };
 
 std::string_view KindName(Value::Kind kind);
+/// "an integer", "a tensor": the kind with its article, for messages.
+std::string KindWithArticle(Value::Kind kind);
 
 }  // namespace liftgym
