@@ -51,7 +51,8 @@ struct PeerSession {
   std::string id;
   Session session;
   std::deque<Job> queue;
-  bool busy = false;  // a job of this session is on a worker; only the I/O thread changes it
+  bool busy = false;   // a job of this session is running; only the I/O thread changes it
+  bool ready = false;  // listed in Impl::ready: idle with a job queued
   Clock::time_point last_active = Clock::now();
 };
 
@@ -144,26 +145,73 @@ struct Server::Impl {
         job.payload = frames[first].to_string();
       }
       slot->queue.push_back(std::move(job));
-      Dispatch(slot);
+      MarkReady(slot);
     }
   }
 
-  void Dispatch(const std::shared_ptr<PeerSession>& peer) {
-    if (peer->busy || peer->queue.empty()) return;
-    peer->busy = true;
-    Job job = std::move(peer->queue.front());
-    peer->queue.pop_front();
-    pool.Submit([this, peer, job = std::move(job)] {
-      std::string reply =
-          job.framing_error.empty()
-              ? service.HandleBytes(peer->session, job.payload)
-              : Service::ErrorBytes(0, ErrorCode::kInvalidArgument, job.framing_error);
-      {
-        std::lock_guard lock(completions_mutex);
-        completions.push_back({peer, job.delimiter, std::move(reply)});
+  void MarkReady(const std::shared_ptr<PeerSession>& peer) {
+    if (!peer->busy && !peer->queue.empty() && !peer->ready) {
+      peer->ready = true;
+      ready.push_back(peer);
+    }
+  }
+
+  std::string Execute(PeerSession& peer, const Job& job) {
+    return job.framing_error.empty()
+               ? service.HandleBytes(peer.session, job.payload)
+               : Service::ErrorBytes(0, ErrorCode::kInvalidArgument, job.framing_error);
+  }
+
+  void SendReply(const PeerSession& peer, bool delimiter, const std::string& reply) {
+    // A peer that has gone is silently skipped by ROUTER; its session is reaped later.
+    router.send(zmq::buffer(peer.id), zmq::send_flags::sndmore);
+    if (delimiter) router.send(zmq::message_t(), zmq::send_flags::sndmore);
+    router.send(zmq::buffer(reply), zmq::send_flags::none);
+  }
+
+  // Starts the next job of every ready session. While one client alone is being served, the I/O
+  // thread runs its jobs itself: two thread hand-offs cost more than a small step. As soon as
+  // several clients take turns, jobs go to the pool, one per session at a time, so that sessions
+  // run in parallel on the cores; each session's replies keep their order either way.
+  void Schedule() {
+    if (ready.empty()) return;
+    const auto now = Clock::now();
+    for (const auto& peer : ready) {
+      if (peer->id != last_scheduled_id) {
+        last_scheduled_id = peer->id;
+        last_peer_switch = now;
       }
-      Wake();
-    });
+    }
+    if (ready.size() == 1 && in_flight == 0 && now - last_peer_switch > kSoloWindow) {
+      std::shared_ptr<PeerSession> peer = std::move(ready.front());
+      ready.clear();
+      peer->ready = false;
+      Job job = std::move(peer->queue.front());
+      peer->queue.pop_front();
+      peer->busy = true;
+      const std::string reply = Execute(*peer, job);
+      SendReply(*peer, job.delimiter, reply);
+      peer->busy = false;
+      peer->last_active = Clock::now();
+      MarkReady(peer);  // its next pipelined request, if any, on the next loop turn
+      return;
+    }
+    for (std::shared_ptr<PeerSession>& peer : ready) {
+      peer->ready = false;
+      peer->busy = true;
+      ++in_flight;
+      Job job = std::move(peer->queue.front());
+      peer->queue.pop_front();
+      pool.Submit([this, peer, job = std::move(job)] {
+        std::string reply = Execute(*peer, job);
+        {
+          std::lock_guard lock(completions_mutex);
+          completions.push_back({peer, job.delimiter, std::move(reply)});
+        }
+        Wake();
+      });
+    }
+    ready.clear();
   }
 
   void SendCompletions() {
@@ -175,13 +223,11 @@ struct Server::Impl {
       done.swap(completions);
     }
     for (Completion& c : done) {
-      // A peer that has gone is silently skipped by ROUTER; its session is reaped later.
-      router.send(zmq::buffer(c.peer->id), zmq::send_flags::sndmore);
-      if (c.delimiter) router.send(zmq::message_t(), zmq::send_flags::sndmore);
-      router.send(zmq::buffer(c.reply), zmq::send_flags::none);
+      SendReply(*c.peer, c.delimiter, c.reply);
+      --in_flight;
       c.peer->busy = false;
       c.peer->last_active = Clock::now();
-      Dispatch(c.peer);
+      MarkReady(c.peer);
     }
   }
 
@@ -209,13 +255,14 @@ struct Server::Impl {
       zmq::pollitem_t items[] = {{router.handle(), 0, ZMQ_POLLIN, 0},
                                  {nullptr, wake_fd, ZMQ_POLLIN, 0}};
       try {
-        zmq::poll(items, 2, std::chrono::milliseconds(200));
+        zmq::poll(items, 2, std::chrono::milliseconds(ready.empty() ? 200 : 0));
       } catch (const zmq::error_t& e) {
         if (e.num() == EINTR) continue;  // a signal: the loop condition decides
         throw;
       }
       if (items[1].revents & ZMQ_POLLIN) SendCompletions();
       if (items[0].revents & ZMQ_POLLIN) Receive();
+      Schedule();
       if (Clock::now() >= next_reap) {
         ReapIdle();
         next_reap = Clock::now() + reap_period;
@@ -223,6 +270,7 @@ struct Server::Impl {
     }
     // Requests not yet started are dropped; in-flight ones finish and get their replies.
     for (auto& [id, p] : peers) p->queue.clear();
+    ready.clear();
     for (;;) {
       bool any_busy = false;
       for (auto& [id, p] : peers) any_busy |= p->busy;
@@ -246,6 +294,12 @@ struct Server::Impl {
   int wake_fd = -1;
   std::atomic<bool> stop{false};
   std::unordered_map<std::string, std::shared_ptr<PeerSession>> peers;
+  std::vector<std::shared_ptr<PeerSession>> ready;  // sessions with a job to start
+  std::size_t in_flight = 0;                        // jobs on the pool
+  // Inline execution needs one client to have been alone for this long.
+  static constexpr std::chrono::milliseconds kSoloWindow{20};
+  std::string last_scheduled_id;
+  Clock::time_point last_peer_switch{};
   std::mutex completions_mutex;
   std::deque<Completion> completions;
 };
