@@ -1,19 +1,21 @@
 # One test executable per unit, each through liftgym_add_test; the conformance suite runs for
 # every registered env id, in-process and through the server.
-liftgym_add_test(tensor_value_test SOURCES env/tensor_value_test.cc LIBS liftgym::env LABELS env)
-liftgym_add_test(space_test SOURCES env/space_test.cc LIBS liftgym::env LABELS env)
-liftgym_add_test(registry_test SOURCES env/registry_test.cc LIBS liftgym::env LABELS env)
+liftgym_add_test(tensor_value_test SOURCES env/tensor_value_test.cc LIBS liftgym::env LABEL env)
+liftgym_add_test(space_test SOURCES env/space_test.cc LIBS liftgym::env LABEL env)
+liftgym_add_test(registry_test SOURCES env/registry_test.cc LIBS liftgym::env LABEL env)
 liftgym_add_test(block_push_physics_test SOURCES env/block_push_physics_test.cc
-                 LIBS liftgym::env LABELS env physics)
-liftgym_add_test(convert_test SOURCES wire/convert_test.cc LIBS liftgym::wire LABELS wire)
+                 LIBS liftgym::env LABEL physics)
+liftgym_add_test(convert_test SOURCES wire/convert_test.cc LIBS liftgym::wire LABEL wire)
 liftgym_add_test(thread_pool_test SOURCES server/thread_pool_test.cc LIBS liftgym::server
-                 LABELS server)
-liftgym_add_test(service_test SOURCES server/service_test.cc LIBS liftgym::server LABELS server)
+                 LABEL server)
+liftgym_add_test(service_test SOURCES server/service_test.cc LIBS liftgym::server LABEL server)
 liftgym_add_test(server_test SOURCES server/server_test.cc
-                 LIBS liftgym::server liftgym::client LABELS server integration)
+                 LIBS liftgym::server liftgym::client LABEL integration)
 target_include_directories(server_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(server_test PRIVATE LIFTGYM_SERVER_BIN="$<TARGET_FILE:liftgym>")
 add_dependencies(server_test liftgym)
 liftgym_add_test(conformance_test SOURCES conformance/conformance_test.cc
-                 LIBS liftgym::server liftgym::client LABELS conformance)
+                 LIBS liftgym::server liftgym::client LABEL conformance)
 target_include_directories(conformance_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+liftgym_add_test(ur10_kinematics_test SOURCES tactile/ur10_kinematics_test.cc LIBS liftgym::env
+                 LABEL tactile)
