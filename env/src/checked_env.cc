@@ -16,10 +16,20 @@ ResetResult CheckedEnv::Reset(std::optional<std::uint64_t> seed, const Value& op
     Fail(ErrorCode::kInvalidArgument,
          "reset options must be a dict, got " + KindWithArticle(options.kind()));
   }
-  state_ = State::kNeedsReset;  // stays so if the inner reset throws
-  elapsed_steps_ = 0;
-  ResetResult result = inner_->Reset(seed, options.is_none() ? Value::Dict() : options);
+  ResetResult result;
+  try {
+    result = inner_->Reset(seed, options.is_none() ? Value::Dict() : options);
+  } catch (const Error& e) {
+    // Envs check reset options before they touch their state (see Env::Reset), so a refused
+    // option leaves a running episode as it was; any other failure leaves no episode.
+    if (e.code() != ErrorCode::kInvalidArgument) state_ = State::kNeedsReset;
+    throw;
+  } catch (...) {
+    state_ = State::kNeedsReset;
+    throw;
+  }
   state_ = State::kRunning;
+  elapsed_steps_ = 0;
   return result;
 }
 

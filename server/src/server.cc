@@ -97,7 +97,8 @@ struct Server::Impl {
     // Up to twice the cap still arrives, so that the peer gets an error reply naming the cap;
     // beyond it ZeroMQ drops the connection and memory stays bounded.
     router.set(zmq::sockopt::maxmsgsize, 2 * options.service.max_message_bytes);
-    router.set(zmq::sockopt::sndhwm, 0);
+    // Replies queued for a peer that does not read them are bounded; past this ROUTER drops.
+    router.set(zmq::sockopt::sndhwm, 100000);
     try {
       router.bind(options.bind);
     } catch (const zmq::error_t& e) {

@@ -166,7 +166,8 @@ Env& Service::FindEnv(Session& session, std::uint64_t handle, std::string_view f
   auto it = session.envs.find(handle);
   if (it == session.envs.end()) {
     Fail(ErrorCode::kNotFound, std::string(field) + " = " + std::to_string(handle) +
-                                   " is not an open env of this session (closed, or never made)");
+                                   " is not an open env of this session (closed, reaped after the idle timeout, or never "
+                                   "made)");
   }
   return *it->second;
 }
@@ -240,12 +241,17 @@ void Service::BatchStep(Session& session, const v1::BatchStepRequest& req,
       StepResult result =
           env.Step(wire::FromProto(step.action(), "batch_step.steps[" + std::to_string(k) + "].action"));
       if (same_step && (result.terminated || result.truncated)) {
-        ResetResult fresh = env.Reset(std::nullopt, Value::Dict());
-        Value info = std::move(fresh.info);
-        info.Set("final_observation", std::move(result.observation));
-        info.Set("final_info", std::move(result.info));
-        result.observation = std::move(fresh.observation);
-        result.info = std::move(info);
+        try {
+          ResetResult fresh = env.Reset(std::nullopt, Value::Dict());
+          Value info = std::move(fresh.info);
+          info.Set("final_obs", std::move(result.observation));
+          info.Set("final_info", std::move(result.info));
+          result.observation = std::move(fresh.observation);
+          result.info = std::move(info);
+        } catch (const Error& e) {
+          // The step happened: report it, and say why the env now needs an explicit reset.
+          result.info.Set("autoreset_error", Value::Text(e.what()));
+        }
       }
       ToProto(result, item->mutable_result());
     });

@@ -139,8 +139,9 @@ TEST(BlockPushPhysics, PushingOffTheTableTerminatesWithPenalty) {
   EXPECT_LT(r.reward, -10.0);
 }
 
-TEST(BlockPushPhysics, BadResetOptionsAreRefused) {
+TEST(BlockPushPhysics, BadResetOptionsAreRefusedAndTheEpisodeGoesOn) {
   auto env = Registry::Builtin().Make("BlockPush-v0");
+  env->Reset(std::nullopt, Value::Dict());
   Value bad = Value::Dict();
   bad.Set("block_xy", Value::Of(Tensor::FromValues<double>({2}, {0.9, 0.0})));
   try {
@@ -152,6 +153,11 @@ TEST(BlockPushPhysics, BadResetOptionsAreRefused) {
   Value unknown = Value::Dict();
   unknown.Set("colour", Value::Text("red"));
   EXPECT_THROW(env->Reset(std::nullopt, unknown), Error);
+  EXPECT_NO_THROW(env->Step(Force(0, 0)));  // the running episode was not disturbed
+  // Integer coordinates are as good as float ones.
+  Value ints = Value::Dict();
+  ints.Set("block_xy", Value::Of(Tensor::FromValues<std::int64_t>({2}, {0, 0})));
+  EXPECT_NO_THROW(env->Reset(std::nullopt, ints));
 }
 
 }  // namespace

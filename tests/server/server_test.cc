@@ -227,7 +227,7 @@ TEST(Server, VectorEnvStepsInOneMessage) {
   const auto third = vec->Step(actions);
   for (const auto& r : third) {
     EXPECT_TRUE(r.truncated);
-    EXPECT_TRUE(r.info.Contains("final_observation"));
+    EXPECT_TRUE(r.info.Contains("final_obs"));
   }
   actions[2] = Force(100, 0);
   try {

@@ -205,7 +205,7 @@ TEST_F(ServiceTest, SameStepAutoresetReturnsFinalObservation) {
   ASSERT_EQ(item.status().code(), v1::OK) << item.status().message();
   EXPECT_TRUE(item.result().truncated());
   const Value info = wire::FromProtoDict(item.result().info(), "info");
-  ASSERT_TRUE(info.Contains("final_observation"));
+  ASSERT_TRUE(info.Contains("final_obs"));
   EXPECT_EQ(info.At("final_info").At("elapsed_steps").integer(), 2);
   // The env was reset: it steps again without an explicit reset.
   EXPECT_EQ(Call(r).batch_step().items(0).status().code(), v1::OK);

@@ -54,7 +54,8 @@ class Env {
   virtual ~Env() = default;
   virtual const EnvSpec& spec() const = 0;
   /// Starts an episode. seed reseeds the env's generator; without it the generator continues.
-  /// options is a dict of env-specific reset options (empty for defaults).
+  /// options is a dict of env-specific reset options (empty for defaults). Options are checked
+  /// before any state changes: kInvalidArgument leaves the env (and its episode) as it was.
   virtual ResetResult Reset(std::optional<std::uint64_t> seed, const Value& options) = 0;
   virtual StepResult Step(const Value& action) = 0;
   /// Releases resources early; the destructor calls it too. Further calls are an error.

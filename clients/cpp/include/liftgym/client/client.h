@@ -87,7 +87,7 @@ class RemoteEnv final : public Env {
 /// What a vector step does with an env whose episode ended.
 enum class Autoreset {
   kDisabled,  ///< the caller resets it (Reset with a mask) before stepping it again
-  kSameStep,  ///< reset at once; info holds "final_observation" and "final_info"
+  kSameStep,  ///< reset at once; info holds "final_obs" and "final_info"
 };
 
 /// Several envs of one id stepped with one message per step (the server steps them in parallel).
