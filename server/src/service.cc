@@ -89,7 +89,9 @@ v1::Response Service::Handle(Session& session, const v1::Request& request) {
   v1::Status* status = response.mutable_status();
   Guarded(status, [&] {
     switch (request.payload_case()) {
-      case v1::Request::kHandshake: Handshake(request.handshake(), response.mutable_handshake()); break;
+      case v1::Request::kHandshake:
+        Handshake(session, request.handshake(), response.mutable_handshake());
+        break;
       case v1::Request::kListEnvs: ListEnvs(response.mutable_list_envs()); break;
       case v1::Request::kMake: Make(session, request.make(), response.mutable_make()); break;
       case v1::Request::kReset: Reset(session, request.reset(), response.mutable_reset()); break;
@@ -119,7 +121,8 @@ v1::Response Service::Handle(Session& session, const v1::Request& request) {
   return response;
 }
 
-void Service::Handshake(const v1::HandshakeRequest& req, v1::HandshakeResponse* out) {
+void Service::Handshake(Session& session, const v1::HandshakeRequest& req,
+                        v1::HandshakeResponse* out) {
   if (req.protocol_major() != wire::kProtocolMajor) {
     Fail(ErrorCode::kVersionMismatch,
          "client speaks liftgym protocol " + std::to_string(req.protocol_major()) + "." +
@@ -127,6 +130,8 @@ void Service::Handshake(const v1::HandshakeRequest& req, v1::HandshakeResponse* 
              std::to_string(wire::kProtocolMajor) + "." + std::to_string(wire::kProtocolMinor) +
              "; the major versions must match");
   }
+  log_("session " + session.name + ": handshake from '" + req.client_name() + "', protocol " +
+       std::to_string(req.protocol_major()) + "." + std::to_string(req.protocol_minor()));
   out->set_protocol_major(wire::kProtocolMajor);
   out->set_protocol_minor(wire::kProtocolMinor);
   out->set_server_version(LIFTGYM_VERSION);

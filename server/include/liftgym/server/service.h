@@ -51,7 +51,7 @@ class Service {
   const ServiceOptions& options() const { return options_; }
 
  private:
-  void Handshake(const v1::HandshakeRequest& req, v1::HandshakeResponse* out);
+  void Handshake(Session& session, const v1::HandshakeRequest& req, v1::HandshakeResponse* out);
   void ListEnvs(v1::ListEnvsResponse* out);
   void Make(Session& session, const v1::MakeRequest& req, v1::MakeResponse* out);
   void Reset(Session& session, const v1::ResetRequest& req, v1::ResetResponse* out);
