@@ -23,6 +23,7 @@ pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
 find_package(cppzmq REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(Protobuf REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 if(LIFTGYM_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake pkg-config git
-  libbullet-dev libeigen3-dev
+  libbullet-dev libeigen3-dev nlohmann-json3-dev
   libzmq3-dev cppzmq-dev
   libprotobuf-dev protobuf-compiler
   googletest libgtest-dev libgmock-dev libbenchmark-dev

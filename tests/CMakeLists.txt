@@ -19,3 +19,11 @@ liftgym_add_test(conformance_test SOURCES conformance/conformance_test.cc
 target_include_directories(conformance_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 liftgym_add_test(ur10_kinematics_test SOURCES tactile/ur10_kinematics_test.cc LIBS liftgym::env
                  LABEL tactile)
+liftgym_add_test(object_description_test SOURCES tactile/object_description_test.cc
+                 LIBS liftgym::env LABEL tactile)
+liftgym_add_test(object_body_test SOURCES tactile/object_body_test.cc LIBS liftgym::env LABEL tactile)
+liftgym_add_test(tactile_cell_test SOURCES tactile/tactile_cell_test.cc LIBS liftgym::env
+                 LABEL tactile TIMEOUT 300)
+liftgym_add_test(optoforce_sensor_test SOURCES tactile/optoforce_sensor_test.cc LIBS liftgym::env LABEL tactile)
+liftgym_add_test(robotiq_gripper_model_test SOURCES tactile/robotiq_gripper_model_test.cc LIBS liftgym::env LABEL tactile)
+liftgym_add_test(signal_stats_test SOURCES tactile/signal_stats_test.cc LIBS liftgym::env LABEL tactile)

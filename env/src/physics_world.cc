@@ -61,9 +61,9 @@ btVector3 PhysicsWorld::ContactForce(const btCollisionObject* on,
   for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
     const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
     btScalar sign;
-    if (manifold->getBody0() == on && manifold->getBody1() == from) {
+    if (manifold->getBody0() == on && (!from || manifold->getBody1() == from)) {
       sign = 1;  // the solver's impulses act on body 0 (A) along the stored directions
-    } else if (manifold->getBody1() == on && manifold->getBody0() == from) {
+    } else if (manifold->getBody1() == on && (!from || manifold->getBody0() == from)) {
       sign = -1;
     } else {
       continue;

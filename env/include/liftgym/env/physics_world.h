@@ -42,8 +42,8 @@ class PhysicsWorld {
   void Step();
   double time_s() const { return time_s_; }
 
-  /// Total contact force (N, world frame) that `from` exerted on `on` during the last step:
-  /// normal and both friction directions, impulses divided by the time step.
+  /// Total contact force (N, world frame) that `from` (or, when null, everything) exerted on
+  /// `on` during the last step: normal and both friction directions, impulses over the step.
   btVector3 ContactForce(const btCollisionObject* on, const btCollisionObject* from) const;
 
  private:

@@ -1,0 +1,169 @@
+#include "tactile/primitives.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace liftgym::tactile {
+
+namespace {
+constexpr double kApproachClearance = 0.06;  // m above the grasp pose
+constexpr double kOpenClearance = 0.012;     // m between an open fingertip and the face
+constexpr double kTravelSpeed = 0.25;        // m/s for moves in free space
+constexpr double kCloseTimeout = 3.0;        // s
+constexpr double kSettle = 0.2;              // s after closing, before lifting
+}  // namespace
+
+Eigen::Isometry3d Primitives::PalmDown(const Eigen::Vector2d& xy, double theta, double z) {
+  // Palm z points down; palm y (the B-C line) along the object's axis; x across the grasp.
+  const Eigen::Vector3d axis(std::cos(theta), std::sin(theta), 0.0);
+  const Eigen::Vector3d down(0, 0, -1);
+  Eigen::Matrix3d r;
+  r.col(1) = axis;
+  r.col(2) = down;
+  r.col(0) = axis.cross(down);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = r;
+  pose.translation() = Eigen::Vector3d(xy.x(), xy.y(), z);
+  return pose;
+}
+
+double Primitives::PalmHeightForGrasp(double grasp_height, double half_width) const {
+  const GripperGeometry& g = cell_.config().gripper;
+  const double theta = cell_.PinchAngleForGap(Finger::kA, half_width);
+  const double depth = g.finger_base_z + g.proximal_length * std::cos(theta) + g.distal_length -
+                       g.dome_radius;
+  return grasp_height + depth;
+}
+
+void Primitives::Step() {
+  cell_.Step();
+  if (observer_) observer_();
+}
+
+void Primitives::Wait(double seconds) {
+  const int n = static_cast<int>(std::lround(seconds / cell_.config().time_step_s));
+  for (int i = 0; i < n; ++i) Step();
+}
+
+bool Primitives::MovePalmLinear(const Eigen::Isometry3d& target, double speed) {
+  const Eigen::Isometry3d start = cell_.PalmPose();
+  const double distance = (target.translation() - start.translation()).norm();
+  const double angle = Eigen::AngleAxisd(start.linear().transpose() * target.linear()).angle();
+  const double dt = cell_.config().time_step_s;
+  // Rotation at most 1 rad/s alongside the translation.
+  const double duration = std::max({distance / speed, angle / 1.0, dt});
+  const int n = static_cast<int>(std::ceil(duration / dt));
+  const Eigen::Quaterniond q0(start.linear()), q1(target.linear());
+  std::vector<JointVector> path;
+  path.reserve(static_cast<std::size_t>(n));
+  JointVector seed = cell_.ArmJointPositions();
+  for (int i = 1; i <= n; ++i) {
+    const double s = static_cast<double>(i) / n;
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = q0.slerp(s, q1).toRotationMatrix();
+    pose.translation() = start.translation() + s * (target.translation() - start.translation());
+    const IkSeededResult ik = cell_.kinematics().SolveIkClosestToSeed(pose, seed);
+    if (!ik.ok()) return false;
+    seed = *ik.q;
+    path.push_back(seed);
+  }
+  for (const JointVector& q : path) {
+    cell_.SetArmJointTargets(q);
+    Step();
+  }
+  return true;
+}
+
+ForceSample Primitives::Sample() const {
+  ForceSample s;
+  s.time_s = cell_.time_s();
+  for (Finger f : kFingers) {
+    const auto k = static_cast<std::size_t>(f);
+    s.on_object_world[k] = -cell_.DomeForceWorld(f);
+    s.sensor[k] = cell_.DomeForceSensor(f);
+  }
+  return s;
+}
+
+LiftResult Primitives::Lift(const LiftRequest& req) {
+  LiftResult result;
+  const GripperGeometry& g = cell_.config().gripper;
+  const double palm_z = PalmHeightForGrasp(req.grasp_height, req.half_width);
+  const Eigen::Isometry3d grasp = PalmDown(req.grasp_xy, req.axis_theta, palm_z);
+  Eigen::Isometry3d above = grasp;
+  above.translation().z() += kApproachClearance;
+  Eigen::Isometry3d lifted = grasp;
+  lifted.translation().z() += req.lift_height;
+
+  // Open wide enough to clear the object, then approach from above.
+  std::array<double, 3> angle{};
+  for (Finger f : kFingers) {
+    angle[static_cast<std::size_t>(f)] = cell_.PinchAngleForGap(f, req.half_width + kOpenClearance);
+    cell_.SetFingerTarget(f, angle[static_cast<std::size_t>(f)], 15.0);
+  }
+  cell_.SetExploratoryMode(false);
+  if (!MovePalmLinear(above, kTravelSpeed) || !MovePalmLinear(grasp, req.lift_speed)) {
+    result.reachable = false;
+    result.failure = "grasp pose out of the arm's reach";
+    return result;
+  }
+
+  // Close each finger by position until its sensor reads its share of the grasp force: A
+  // carries the whole force, B and C half each (A opposes both).
+  const double dt = cell_.config().time_step_s;
+  const double dtheta = req.close_speed * dt / g.proximal_length;
+  std::array<bool, 3> done{};
+  const double target[3] = {req.grasp_force, req.grasp_force / 2, req.grasp_force / 2};
+  for (double t = 0; t < kCloseTimeout && !(done[0] && done[1] && done[2]); t += dt) {
+    for (Finger f : kFingers) {
+      const auto k = static_cast<std::size_t>(f);
+      if (done[k]) continue;
+      if (cell_.DomeForceSensor(f).z() >= target[k]) {
+        done[k] = true;
+        continue;
+      }
+      angle[k] = std::min(angle[k] + dtheta, g.proximal_upper);
+      cell_.SetFingerTarget(f, angle[k], 60.0);
+    }
+    Step();
+  }
+  result.contact = done[0] && done[1] && done[2];
+  if (!result.contact) result.failure = "fingers did not reach the grasp force";
+  Wait(kSettle);
+
+  const btVector3 start = truth_object_ ? truth_object_->getCenterOfMassPosition() : btVector3(0, 0, 0);
+  // Lift and hold, recording every step.
+  auto record = [&] { result.lift_samples.push_back(Sample()); };
+  const auto previous = observer_;
+  observer_ = [&] {
+    if (previous) previous();
+    record();
+  };
+  MovePalmLinear(lifted, req.lift_speed);
+  Wait(req.hold_s);
+  observer_ = previous;
+
+  const int hold_steps = static_cast<int>(std::lround(req.hold_s / dt));
+  for (int i = 0; i < hold_steps && i < static_cast<int>(result.lift_samples.size()); ++i) {
+    const ForceSample& s = result.lift_samples[result.lift_samples.size() - 1 - static_cast<std::size_t>(i)];
+    for (std::size_t k = 0; k < 3; ++k) result.normal_force[k] += s.sensor[k].z() / hold_steps;
+  }
+  if (truth_object_) {
+    const btVector3 end = truth_object_->getCenterOfMassPosition();
+    result.object_rise = end.z() - start.z();
+    const btVector3 up = truth_object_->getWorldTransform().getBasis().getColumn(2);
+    result.object_tilt = std::acos(std::clamp(static_cast<double>(up.z()), -1.0, 1.0));
+  }
+  result.reached_height = result.object_rise >= 0.8 * req.lift_height;
+
+  // Set down, release, retreat.
+  MovePalmLinear(grasp, req.lift_speed);
+  for (Finger f : kFingers) {
+    cell_.SetFingerTarget(f, cell_.PinchAngleForGap(f, req.half_width + kOpenClearance), 15.0);
+  }
+  Wait(0.3);
+  MovePalmLinear(above, kTravelSpeed);
+  return result;
+}
+
+}  // namespace liftgym::tactile
