@@ -43,7 +43,9 @@ Value MergeOptions(const Value& defaults, const Value& given, std::string_view c
          value.tensor().shape() != expected->tensor().shape())) {
       ok = false;
     }
-    if (ok && expected->is_dict()) {
+    // A dict default with entries fixes the keys it accepts; an empty one takes any dict (an
+    // inline description the env validates itself).
+    if (ok && expected->is_dict() && expected->size() > 0) {
       converted = MergeOptions(*expected, value, ctx + " '" + key + "' field");
     }
     if (!ok) {

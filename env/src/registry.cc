@@ -26,6 +26,7 @@ const Registry& Registry::Builtin() {
   static const Registry registry = [] {
     Registry r;
     RegisterFixtureEnvs(r);
+    RegisterTactileEnvs(r);
     return r;
   }();
   return registry;

@@ -322,8 +322,10 @@ Eigen::Isometry3d TactileCell::SensorFrame(Finger finger) const {
   const btTransform dome = robot_->getLink(DomeLink(finger)).m_collider->getWorldTransform();
   const Eigen::Isometry3d d = ToEigen(dome);
   Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
-  const Eigen::Vector3d normal = d.linear().col(0);  // the dome faces the link's +x
-  const Eigen::Vector3d along = d.linear().col(2);   // toward the fingertip
+  // The dome faces the link's +x; x of the sensor frame runs along the finger. Re-orthonormalised:
+  // Bullet's single-precision basis drifts by ~1e-7 per product.
+  const Eigen::Vector3d normal = d.linear().col(0).normalized();
+  const Eigen::Vector3d along = (d.linear().col(2) - normal.dot(d.linear().col(2)) * normal).normalized();
   frame.linear().col(2) = normal;
   frame.linear().col(0) = along;
   frame.linear().col(1) = normal.cross(along);

@@ -53,18 +53,38 @@ class Conformance : public ::testing::TestWithParam<Case> {
     return client::Connection::Connect(server_->endpoint())->Make(c.env_id, options, seed);
   }
 
+  // Every byte of a value: tensors' data, scalars, texts, dict keys.
+  static void AppendBytes(const Value& v, std::string& out) {
+    out += v.is_tensor() ? std::string(v.tensor().bytes()) : v.DebugString();
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      out += v.keys()[i] + "=";
+      AppendBytes(v.values()[i], out);
+    }
+  }
+
   // A bounded episode of sampled actions; returns observations and rewards as bytes.
   static std::string Rollout(Env& env, std::uint64_t seed, int steps) {
     Rng actions(seed);
-    std::string trace = env.Reset(seed, Value::Dict()).observation.DebugString();
+    std::string trace;
+    AppendBytes(env.Reset(seed, Value::Dict()).observation, trace);
     for (int i = 0; i < steps; ++i) {
       const StepResult r = env.Step(env.spec().action_space.Sample(actions));
-      trace += "|" + r.observation.DebugString() + "/" + std::to_string(r.reward);
-      const Tensor& t = r.observation.is_tensor() ? r.observation.tensor() : Tensor();
-      trace.append(t.bytes());
-      if (r.terminated || r.truncated) trace += "|reset:" + env.Reset(std::nullopt, Value::Dict()).observation.DebugString();
+      trace += "|";
+      AppendBytes(r.observation, trace);
+      trace.append(reinterpret_cast<const char*>(&r.reward), sizeof r.reward);
+      if (r.terminated || r.truncated) {
+        trace += "|reset:";
+        AppendBytes(env.Reset(std::nullopt, Value::Dict()).observation, trace);
+      }
     }
     return trace;
+  }
+
+  // Envs whose steps are expensive (a whole primitive per step) cap the suite's step counts
+  // with metadata["conformance_steps"].
+  int Steps(const Env& env, int wanted) const {
+    const Value* cap = env.spec().metadata.Find("conformance_steps");
+    return cap ? std::min<int>(wanted, static_cast<int>(cap->integer())) : wanted;
   }
 
   static testing::TestServer* server_;
@@ -111,7 +131,8 @@ TEST_P(Conformance, ObservationsRewardsAndInfoStayInsideTheSpec) {
   EXPECT_TRUE(first.info.is_dict());
   Rng rng(5);
   int episodes = 0;
-  for (int i = 0; i < 300 && episodes < 3; ++i) {
+  const int steps = Steps(*env, 300);
+  for (int i = 0; i < steps && episodes < 3; ++i) {
     const StepResult r = env->Step(spec.action_space.Sample(rng));
     ASSERT_TRUE(spec.observation_space.Contains(r.observation))
         << "step " << i << ": " << spec.observation_space.Check(r.observation, "observation");
@@ -131,9 +152,9 @@ TEST_P(Conformance, ObservationsRewardsAndInfoStayInsideTheSpec) {
 TEST_P(Conformance, SameSeedAndActionsGiveIdenticalObservations) {
   auto a = Make(11);
   auto b = Make(11);
-  EXPECT_EQ(Rollout(*a, 11, 60), Rollout(*b, 11, 60));
+  EXPECT_EQ(Rollout(*a, 11, Steps(*a, 60)), Rollout(*b, 11, Steps(*b, 60)));
   // Reseeding the same env restarts the same sequence.
-  EXPECT_EQ(Rollout(*a, 12, 30), Rollout(*b, 12, 30));
+  EXPECT_EQ(Rollout(*a, 12, Steps(*a, 30)), Rollout(*b, 12, Steps(*b, 30)));
 }
 
 TEST_P(Conformance, DifferentSeedsGiveDifferentStarts) {

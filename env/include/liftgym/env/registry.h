@@ -61,5 +61,6 @@ bool IsValidEnvId(std::string_view env_id);
 
 /// Adds the project's envs to a registry; each cell provides one such function.
 void RegisterFixtureEnvs(Registry& registry);
+void RegisterTactileEnvs(Registry& registry);
 
 }  // namespace liftgym

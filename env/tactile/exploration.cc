@@ -1,0 +1,273 @@
+#include "tactile/exploration.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace liftgym::tactile {
+
+namespace {
+
+// Settling: the vertex counts as still in the palm frame when it moved less than this over the
+// window (the fingers' motors hold their targets within microns once there).
+constexpr double kStillTolerance = 1e-6;  // m
+constexpr int kStillWindowSteps = 10;
+constexpr int kMinSettleSteps = 20;
+// After a free move the arm's motors still close their last few steps of lag.
+constexpr double kArriveWait = 0.1;  // s
+
+Eigen::Vector3d HorizontalUnit(const Eigen::Vector3d& v) {
+  const Eigen::Vector3d h(v.x(), v.y(), 0.0);
+  return h.norm() > 1e-9 ? Eigen::Vector3d(h.normalized()) : Eigen::Vector3d::Zero();
+}
+
+Eigen::Isometry3d PalmFromSensor(const TactileCell& cell) {
+  return cell.PalmPose().inverse() * cell.SensorFrame(Finger::kA);
+}
+
+ExplorationSample SampleNow(const TactileCell& cell, const Eigen::Vector3d& origin,
+                            const Eigen::Vector3d& direction) {
+  ExplorationSample s;
+  s.time_s = cell.time_s();
+  s.vertex = cell.SensorFrame(Finger::kA).translation();
+  s.travel = (s.vertex - origin).dot(direction);
+  s.force = cell.DomeForceSensor(Finger::kA);
+  return s;
+}
+
+// Holds the arm where it is now (the real robot's "stop": targets = measured joints).
+void StopArm(TactileCell& cell) { cell.SetArmJointTargets(cell.ArmJointPositions()); }
+
+// Commands one physics step of a guarded motion: the palm pose that puts the vertex at
+// `vertex`. The IK is seeded with the previous step's solution so the branch never jumps.
+bool StepVertexTowards(TactileCell& cell, Primitives& primitives,
+                       const Eigen::Isometry3d& palm_from_sensor, const Eigen::Vector3d& vertex,
+                       const Eigen::Vector3d& facing, JointVector& seed) {
+  const IkSeededResult ik =
+      cell.kinematics().SolveIkClosestToSeed(PalmPoseForVertex(palm_from_sensor, vertex, facing), seed);
+  if (!ik.ok()) return false;
+  seed = *ik.q;
+  cell.SetArmJointTargets(seed);
+  primitives.Wait(cell.config().time_step_s);  // one step, seen by the primitives' observer
+  return true;
+}
+
+}  // namespace
+
+Eigen::Isometry3d SettleExploratoryFinger(TactileCell& cell, Primitives& primitives,
+                                          double max_wait_s) {
+  cell.SetExploratoryMode(true);
+  const double dt = cell.config().time_step_s;
+  const int max_steps = std::max(kMinSettleSteps, static_cast<int>(std::lround(max_wait_s / dt)));
+  std::vector<Eigen::Vector3d> history;
+  std::vector<double> b_angle;
+  for (int i = 0; i < max_steps; ++i) {
+    primitives.Wait(dt);
+    history.push_back(PalmFromSensor(cell).translation());
+    b_angle.push_back(cell.FingerAngle(Finger::kB) + cell.FingerAngle(Finger::kC));
+    const std::size_t n = history.size();
+    if (i + 1 >= kMinSettleSteps && n > kStillWindowSteps) {
+      const std::size_t back = n - 1 - kStillWindowSteps;
+      // B and C must be curled too: until then they may still swing into the workspace.
+      if ((history[n - 1] - history[back]).norm() < kStillTolerance &&
+          std::abs(b_angle[n - 1] - b_angle[back]) < 1e-4) {
+        break;
+      }
+    }
+  }
+  return PalmFromSensor(cell);
+}
+
+Eigen::Isometry3d PalmPoseForVertex(const Eigen::Isometry3d& palm_from_sensor,
+                                    const Eigen::Vector3d& vertex, const Eigen::Vector3d& facing) {
+  // Finger A's dome faces palm -x: palm -x along the facing, palm z down.
+  const Eigen::Vector3d f = HorizontalUnit(facing);
+  Eigen::Matrix3d r;
+  r.col(0) = -f;
+  r.col(2) = -Eigen::Vector3d::UnitZ();
+  r.col(1) = r.col(2).cross(r.col(0));
+  Eigen::Isometry3d palm = Eigen::Isometry3d::Identity();
+  palm.linear() = r;
+  palm.translation() = vertex - r * palm_from_sensor.translation();
+  return palm;
+}
+
+bool MoveVertexTo(TactileCell& cell, Primitives& primitives, const Eigen::Vector3d& vertex,
+                  const Eigen::Vector3d& facing, double speed) {
+  const Eigen::Isometry3d palm_from_sensor = SettleExploratoryFinger(cell, primitives);
+  if (!primitives.MovePalmLinear(PalmPoseForVertex(palm_from_sensor, vertex, facing), speed)) {
+    return false;
+  }
+  primitives.Wait(kArriveWait);
+  return true;
+}
+
+ProbeResult Probe(TactileCell& cell, Primitives& primitives, const ProbeRequest& req) {
+  ProbeResult result;
+  const Eigen::Vector3d direction = req.direction.normalized();
+  const Eigen::Vector3d facing = HorizontalUnit(direction);
+  if (facing.isZero()) {
+    result.reachable = false;
+    result.failure = "probe direction has no horizontal part for the dome to face";
+    return result;
+  }
+  if (!MoveVertexTo(cell, primitives, req.start, facing, req.approach_speed)) {
+    result.reachable = false;
+    result.failure = "starting position out of the arm's reach";
+    return result;
+  }
+  // The finger settled during the move: measure the palm-to-vertex transform at rest.
+  const Eigen::Isometry3d palm_from_sensor = SettleExploratoryFinger(cell, primitives);
+  const Eigen::Vector3d origin = cell.SensorFrame(Finger::kA).translation();
+
+  const double dt = cell.config().time_step_s;
+  const double step = req.speed * dt;
+  const int steps = static_cast<int>(std::ceil(req.max_travel / step));
+  JointVector seed = cell.ArmJointPositions();
+  for (int i = 1; i <= steps; ++i) {
+    const double s = std::min(i * step, req.max_travel);
+    // The commanded line starts at the requested start; the measured vertex may sit a few
+    // microns off it (the arm's tracking), which the samples record as they are.
+    if (!StepVertexTowards(cell, primitives, palm_from_sensor, req.start + s * direction, facing, seed)) {
+      result.reachable = false;
+      result.failure = "probe path leaves the arm's reach";
+      break;
+    }
+    const ExplorationSample sample = SampleNow(cell, origin, direction);
+    result.samples.push_back(sample);
+    result.travel = sample.travel;
+    if (sample.force.norm() > req.contact_threshold) {
+      result.contact = true;
+      result.contact_vertex = sample.vertex;
+      break;
+    }
+  }
+  StopArm(cell);
+  if (result.contact) {
+    // Dome compression: see the file comment at Probe's correction below.
+    result.penetration = 0.0;
+    result.contact_point = result.contact_vertex - result.penetration * direction;
+  }
+  return result;
+}
+
+SlideResult Slide(TactileCell& cell, Primitives& primitives, const SlideRequest& req) {
+  SlideResult result;
+  const Eigen::Vector3d press = req.press_direction.normalized();
+  const Eigen::Vector3d facing = HorizontalUnit(press);
+  if (facing.isZero()) {
+    result.reachable = false;
+    result.failure = "press direction has no horizontal part for the dome to face";
+    return result;
+  }
+  // Slide strictly parallel to the face.
+  Eigen::Vector3d along = req.direction - req.direction.dot(press) * press;
+  if (along.norm() < 1e-9) {
+    result.failure = "slide direction is along the press direction";
+    return result;
+  }
+  along.normalize();
+
+  const Eigen::Isometry3d palm_from_sensor = SettleExploratoryFinger(cell, primitives, 0.2);
+  const Eigen::Vector3d origin = cell.SensorFrame(Finger::kA).translation();
+  const double dt = cell.config().time_step_s;
+  JointVector seed = cell.ArmJointPositions();
+  double offset = 0.0;  // pressing depth of the commanded vertex beyond the start (m)
+  double s = 0.0;       // slid distance of the command (m)
+
+  // Press until contact.
+  ExplorationSample sample = SampleNow(cell, origin, along);
+  const int press_steps = static_cast<int>(std::lround(req.press_timeout_s / dt));
+  for (int i = 0; i < press_steps && sample.force.norm() <= req.contact_threshold; ++i) {
+    offset = std::min(offset + req.max_press_speed * dt, req.max_press_offset);
+    if (!StepVertexTowards(cell, primitives, palm_from_sensor, origin + offset * press, facing, seed)) {
+      result.reachable = false;
+      result.failure = "pressing pose out of the arm's reach";
+      StopArm(cell);
+      return result;
+    }
+    sample = SampleNow(cell, origin, along);
+    result.samples.push_back(sample);
+  }
+  if (sample.force.norm() <= req.contact_threshold) {
+    result.failure = "no contact to slide from";
+    StopArm(cell);
+    return result;
+  }
+  result.started = true;
+  Eigen::Vector3d last_contact = sample.vertex;
+  Eigen::Vector3d last_normal = cell.SensorFrame(Finger::kA).linear().col(2);
+
+  const double step = req.speed * dt;
+  const int steps = static_cast<int>(std::ceil(req.max_travel / step));
+  for (int i = 1; i <= steps; ++i) {
+    s = std::min(i * step, req.max_travel);
+    // Proportional pressing law on the normal force, rate- and depth-limited.
+    const double rate = std::clamp(req.press_gain * (req.normal_force - sample.force.z()),
+                                   -req.max_press_speed, req.max_press_speed);
+    offset = std::clamp(offset + rate * dt, -req.max_press_offset, req.max_press_offset);
+    if (!StepVertexTowards(cell, primitives, palm_from_sensor, origin + s * along + offset * press,
+                           facing, seed)) {
+      result.reachable = false;
+      result.failure = "slide path leaves the arm's reach";
+      break;
+    }
+    sample = SampleNow(cell, origin, along);
+    result.samples.push_back(sample);
+    result.travel = sample.travel;
+    if (sample.force.norm() < req.separate_threshold) {
+      result.separated = true;
+      break;
+    }
+    last_contact = sample.vertex;
+    last_normal = cell.SensorFrame(Finger::kA).linear().col(2);
+  }
+  StopArm(cell);
+  result.separate_point = last_contact;
+
+  // Edge estimate: the separate point is where the dome's vertex was, not where the edge is.
+  // Past a convex edge the sphere keeps touching the edge until its centre is a radius away
+  // from it, so the vertex overshoots the edge by sqrt(r^2 - c^2), c the centre's distance
+  // from the face plane.
+  const double r = cell.config().gripper.dome_radius;
+  const Eigen::Vector3d face_normal = -press;
+  const Eigen::Vector3d face_point =
+      req.face_point ? *req.face_point : origin;
+  const Eigen::Vector3d centre = last_contact - r * last_normal;
+  const double c = std::clamp((centre - face_point).dot(face_normal), 0.0, r);
+  const Eigen::Vector3d on_face = centre - (centre - face_point).dot(face_normal) * face_normal;
+  result.edge_point = on_face - std::sqrt(r * r - c * c) * along;
+  return result;
+}
+
+std::optional<VerticalFace> FaceFromContacts(const Eigen::Vector3d& first,
+                                             const Eigen::Vector3d& second,
+                                             const Eigen::Vector3d& probe_direction) {
+  const Eigen::Vector3d line(second.x() - first.x(), second.y() - first.y(), 0.0);
+  if (line.norm() < 1e-3) return std::nullopt;
+  VerticalFace face;
+  face.point = 0.5 * (first + second);
+  face.normal = line.normalized().cross(Eigen::Vector3d::UnitZ());
+  if (face.normal.dot(probe_direction) > 0) face.normal = -face.normal;
+  return face;
+}
+
+Edge VerticalEdgeAt(const VerticalFace& face, const Eigen::Vector3d& separate_point) {
+  return {face.Project(separate_point), Eigen::Vector3d::UnitZ()};
+}
+
+Edge HorizontalEdgeAt(const VerticalFace& face, const Eigen::Vector3d& separate_point) {
+  return {face.Project(separate_point), face.Along()};
+}
+
+Eigen::Vector3d EdgeCorner(const Edge& a, const Edge& b) {
+  // Closest points of the two lines; the corner is their midpoint.
+  const Eigen::Vector3d w = a.point - b.point;
+  const double ab = a.direction.dot(b.direction);
+  const double denom = 1.0 - ab * ab;
+  if (denom < 1e-12) return 0.5 * (a.point + b.point);
+  const double ta = (ab * b.direction.dot(w) - a.direction.dot(w)) / denom;
+  const double tb = (b.direction.dot(w) - ab * a.direction.dot(w)) / denom;
+  return 0.5 * ((a.point + ta * a.direction) + (b.point + tb * b.direction));
+}
+
+}  // namespace liftgym::tactile
