@@ -10,7 +10,12 @@ constexpr double kApproachClearance = 0.06;  // m above the grasp pose
 constexpr double kOpenClearance = 0.012;     // m between an open fingertip and the face
 constexpr double kTravelSpeed = 0.25;        // m/s for moves in free space
 constexpr double kCloseTimeout = 3.0;        // s
-constexpr double kSettle = 0.2;              // s after closing, before lifting
+constexpr double kSettle = 0.1;              // s after closing, before lifting
+constexpr double kFastPhaseFraction = 0.6;   // of the grasp force, closing at full speed
+constexpr double kSettleStep = 0.02;         // s: a few dome time constants (c / k = 10 ms)
+constexpr int kSettleRounds = 40;
+constexpr double kForceTolerance = 0.03;     // settled within 3% below the grasp force
+constexpr double kMinFineTravel = 2e-5;      // m of vertex travel per fine step
 }  // namespace
 
 Eigen::Isometry3d Primitives::PalmDown(const Eigen::Vector2d& xy, double theta, double z) {
@@ -109,16 +114,19 @@ LiftResult Primitives::Lift(const LiftRequest& req) {
   }
 
   // Close each finger by position until its sensor reads its share of the grasp force: A
-  // carries the whole force, B and C half each (A opposes both).
+  // carries the whole force, B and C half each (A opposes both). The domes are viscoelastic, so
+  // a force read while closing includes the damping term c v; the fast phase stops short and a
+  // step-and-settle phase then adds small position steps until the settled force is reached.
   const double dt = cell_.config().time_step_s;
-  const double dtheta = req.close_speed * dt / g.proximal_length;
-  std::array<bool, 3> done{};
   const double target[3] = {req.grasp_force, req.grasp_force / 2, req.grasp_force / 2};
+  auto force = [&](Finger f) { return cell_.DomeForceSensor(f).z(); };
+  std::array<bool, 3> done{};
+  const double dtheta = req.close_speed * dt / g.proximal_length;
   for (double t = 0; t < kCloseTimeout && !(done[0] && done[1] && done[2]); t += dt) {
     for (Finger f : kFingers) {
       const auto k = static_cast<std::size_t>(f);
       if (done[k]) continue;
-      if (cell_.DomeForceSensor(f).z() >= target[k]) {
+      if (force(f) >= kFastPhaseFraction * target[k] || angle[k] >= g.proximal_upper) {
         done[k] = true;
         continue;
       }
@@ -127,7 +135,24 @@ LiftResult Primitives::Lift(const LiftRequest& req) {
     }
     Step();
   }
-  result.contact = done[0] && done[1] && done[2];
+  const double stiffness = cell_.config().dome.stiffness;  // an upper bound on the contact's
+  bool settled = false;
+  for (int round = 0; round < kSettleRounds && !settled; ++round) {
+    Wait(kSettleStep);
+    settled = true;
+    for (Finger f : kFingers) {
+      const auto k = static_cast<std::size_t>(f);
+      const double missing = target[k] - force(f);
+      if (missing <= kForceTolerance * target[k]) continue;
+      settled = false;
+      // Vertex travel for the missing force through the dome alone: never more than needed,
+      // since an object in series only makes the contact softer.
+      const double travel = std::max(missing / stiffness, kMinFineTravel);
+      angle[k] = std::min(angle[k] + travel / g.proximal_length, g.proximal_upper);
+      cell_.SetFingerTarget(f, angle[k], 60.0);
+    }
+  }
+  result.contact = settled;
   if (!result.contact) result.failure = "fingers did not reach the grasp force";
   Wait(kSettle);
 

@@ -145,3 +145,50 @@ TEST(TactileCellStatics, ThreePointPinchLiftSharesTheWeightAsTheStaticsSay) {
 
 }  // namespace
 }  // namespace liftgym::tactile
+
+namespace liftgym::tactile {
+namespace {
+
+TEST(TactileCellStatics, LinearSlipThresholdIsCoulomb) {
+  // Lifting at the CoM, finger A pressing with N and B, C with N / 2 each: friction holds the
+  // bar only when 2 mu N >= m g (paper Sec. III-B-1). The simulated threshold must lie within
+  // 10% of N* = m g / (2 mu): the bar stays down at 0.9 N* and rises at 1.1 N*.
+  for (double mass : {0.2, 0.3, 0.5}) {
+    for (double mu : {0.5, 0.8}) {
+      const Bar bar{.mass = mass, .friction = mu};
+      const double threshold = mass * kG / (2 * mu);
+      const LiftOutcome weak = LiftBar(bar, 0.0, 0.9 * threshold);
+      const LiftOutcome strong = LiftBar(bar, 0.0, 1.1 * threshold);
+      SCOPED_TRACE("m = " + std::to_string(mass) + " kg, mu = " + std::to_string(mu));
+      ASSERT_TRUE(weak.result.contact && strong.result.contact);
+      EXPECT_FALSE(weak.result.reached_height) << "rose " << weak.result.object_rise;
+      EXPECT_TRUE(strong.result.reached_height) << "rose " << strong.result.object_rise;
+    }
+  }
+}
+
+TEST(TactileCellStatics, RhoBcIsHighAtTheComAndFallsAway) {
+  // Fig. 3: the lifting forces of B and C rise together (rho_BC near 1) while both carry load,
+  // and part ways once the CoM is beyond B or C (|r| > d / 2 ~ 18 mm).
+  const Bar bar{.mass = 0.3, .friction = 0.8};
+  const LiftOutcome at_com = LiftBar(bar, 0.0, 4.0);
+  // 60 mm off, B must carry (m g / 2 + m g r / d) / 2 = 3.2 N alone: grip harder (mu N_B > 3.2).
+  const LiftOutcome away = LiftBar(bar, 0.06, 12.0);
+  ASSERT_TRUE(at_com.result.reached_height && away.result.reached_height);
+  EXPECT_GE(at_com.rho_bc, 0.9);
+  EXPECT_LT(away.rho_bc, 0.9);
+}
+
+TEST(TactileCellStatics, LiftIsDeterministic) {
+  const Bar bar{.mass = 0.3, .friction = 0.8, .com_offset = 0.01};
+  const LiftOutcome a = LiftBar(bar, 0.0, 4.0), b = LiftBar(bar, 0.0, 4.0);
+  ASSERT_EQ(a.result.lift_samples.size(), b.result.lift_samples.size());
+  for (std::size_t i = 0; i < a.result.lift_samples.size(); ++i) {
+    for (std::size_t k = 0; k < 3; ++k) {
+      ASSERT_EQ(a.result.lift_samples[i].on_object_world[k], b.result.lift_samples[i].on_object_world[k]);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace liftgym::tactile
