@@ -27,3 +27,5 @@ liftgym_add_test(tactile_cell_test SOURCES tactile/tactile_cell_test.cc LIBS lif
 liftgym_add_test(optoforce_sensor_test SOURCES tactile/optoforce_sensor_test.cc LIBS liftgym::env LABEL tactile)
 liftgym_add_test(robotiq_gripper_model_test SOURCES tactile/robotiq_gripper_model_test.cc LIBS liftgym::env LABEL tactile)
 liftgym_add_test(signal_stats_test SOURCES tactile/signal_stats_test.cc LIBS liftgym::env LABEL tactile)
+liftgym_add_test(tactile_envs_test SOURCES tactile/tactile_envs_test.cc LIBS liftgym::env
+                 LABEL tactile TIMEOUT 300)

@@ -55,7 +55,9 @@ bool Primitives::MovePalmLinear(const Eigen::Isometry3d& target, double speed) {
   const double distance = (target.translation() - start.translation()).norm();
   const double angle = Eigen::AngleAxisd(start.linear().transpose() * target.linear()).angle();
   const double dt = cell_.config().time_step_s;
-  // Rotation at most 1 rad/s alongside the translation.
+  // Minimum-jerk timing: no velocity step at start or stop, whose jolt the fingertip sensors
+  // would read as a transient. Peak speed 1.875 x the mean; mean speed `speed`, rotation at
+  // most 1 rad/s on average.
   const double duration = std::max({distance / speed, angle / 1.0, dt});
   const int n = static_cast<int>(std::ceil(duration / dt));
   const Eigen::Quaterniond q0(start.linear()), q1(target.linear());
@@ -63,7 +65,8 @@ bool Primitives::MovePalmLinear(const Eigen::Isometry3d& target, double speed) {
   path.reserve(static_cast<std::size_t>(n));
   JointVector seed = cell_.ArmJointPositions();
   for (int i = 1; i <= n; ++i) {
-    const double s = static_cast<double>(i) / n;
+    const double tau = static_cast<double>(i) / n;
+    const double s = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau);
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.linear() = q0.slerp(s, q1).toRotationMatrix();
     pose.translation() = start.translation() + s * (target.translation() - start.translation());
