@@ -56,7 +56,7 @@ struct DomeContact {
 
 struct TactileCellConfig {
   double time_step_s = 1e-3;
-  int solver_iterations = 50;
+  int solver_iterations = 50;  // at 20, solver jitter between B and C swamps rho_BC at the CoM
   /// World pose of the UR10 base; the table top is the plane z = 0.
   Eigen::Isometry3d robot_base = Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.0, 0.0));
   GripperGeometry gripper;
