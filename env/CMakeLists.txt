@@ -9,7 +9,7 @@ liftgym_add_library(liftgym_env env
     tactile/ur10_kinematics.cc tactile/tactile_cell.cc tactile/primitives.cc
     tactile/object_description.cc tactile/object_body.cc
     tactile/optoforce_sensor.cc tactile/robotiq_gripper_model.cc tactile/signal_stats.cc
-    tactile/tactile_envs.cc
+    tactile/tactile_envs.cc tactile/exploration.cc
   PUBLIC_LIBS PkgConfig::BULLET Eigen3::Eigen)
 target_include_directories(liftgym_env PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(liftgym_env PRIVATE nlohmann_json::nlohmann_json)

@@ -14,6 +14,8 @@ constexpr int kStillWindowSteps = 10;
 constexpr int kMinSettleSteps = 20;
 // After a free move the arm's motors still close their last few steps of lag.
 constexpr double kArriveWait = 0.1;  // s
+// A reading below this is no contact at all (a touching dome reads at least millinewtons).
+constexpr double kUntouched = 1e-4;  // N
 
 Eigen::Vector3d HorizontalUnit(const Eigen::Vector3d& v) {
   const Eigen::Vector3d h(v.x(), v.y(), 0.0);
@@ -59,17 +61,17 @@ Eigen::Isometry3d SettleExploratoryFinger(TactileCell& cell, Primitives& primiti
   const double dt = cell.config().time_step_s;
   const int max_steps = std::max(kMinSettleSteps, static_cast<int>(std::lround(max_wait_s / dt)));
   std::vector<Eigen::Vector3d> history;
-  std::vector<double> b_angle;
+  std::vector<double> curled_angles;  // B + C
   for (int i = 0; i < max_steps; ++i) {
     primitives.Wait(dt);
     history.push_back(PalmFromSensor(cell).translation());
-    b_angle.push_back(cell.FingerAngle(Finger::kB) + cell.FingerAngle(Finger::kC));
+    curled_angles.push_back(cell.FingerAngle(Finger::kB) + cell.FingerAngle(Finger::kC));
     const std::size_t n = history.size();
     if (i + 1 >= kMinSettleSteps && n > kStillWindowSteps) {
       const std::size_t back = n - 1 - kStillWindowSteps;
       // B and C must be curled too: until then they may still swing into the workspace.
       if ((history[n - 1] - history[back]).norm() < kStillTolerance &&
-          std::abs(b_angle[n - 1] - b_angle[back]) < 1e-4) {
+          std::abs(curled_angles[n - 1] - curled_angles[back]) < 1e-4) {
         break;
       }
     }
@@ -143,9 +145,21 @@ ProbeResult Probe(TactileCell& cell, Primitives& primitives, const ProbeRequest&
   }
   StopArm(cell);
   if (result.contact) {
-    // Dome compression: see the file comment at Probe's correction below.
-    result.penetration = 0.0;
-    result.contact_point = result.contact_vertex - result.penetration * direction;
+    // A step's reading is the impulse that kept the pose before it from overlapping the
+    // surface (Bullet finds the contacts of the pose it starts from, speculative ones for gaps
+    // that close within the step included), so the dome met the surface at the vertex of the
+    // sample before the first nonzero reading, to within a step of travel. Searching back for
+    // that reading rather than the threshold crossing also covers slow probes whose first
+    // touches read below the threshold.
+    result.contact_point = result.contact_vertex;
+    const auto& s = result.samples;
+    for (std::size_t m = s.size() - 1; m >= 1; --m) {
+      if (s[m - 1].force.norm() < kUntouched) {
+        result.contact_point = s[m - 1].vertex;
+        break;
+      }
+    }
+    result.detection_lag = (result.contact_vertex - result.contact_point).dot(direction);
   }
   return result;
 }
@@ -153,10 +167,12 @@ ProbeResult Probe(TactileCell& cell, Primitives& primitives, const ProbeRequest&
 SlideResult Slide(TactileCell& cell, Primitives& primitives, const SlideRequest& req) {
   SlideResult result;
   const Eigen::Vector3d press = req.press_direction.normalized();
-  const Eigen::Vector3d facing = HorizontalUnit(press);
-  if (facing.isZero()) {
+  // The dome keeps the facing the probe left it with: turning the palm about a touching dome
+  // would roll the dome off the contact.
+  const Eigen::Vector3d facing = HorizontalUnit(cell.SensorFrame(Finger::kA).linear().col(2));
+  if (facing.isZero() || HorizontalUnit(press).isZero()) {
     result.reachable = false;
-    result.failure = "press direction has no horizontal part for the dome to face";
+    result.failure = "the dome or the press direction is not horizontal";
     return result;
   }
   // Slide strictly parallel to the face.
@@ -172,14 +188,17 @@ SlideResult Slide(TactileCell& cell, Primitives& primitives, const SlideRequest&
   const double dt = cell.config().time_step_s;
   JointVector seed = cell.ArmJointPositions();
   double offset = 0.0;  // pressing depth of the commanded vertex beyond the start (m)
-  double s = 0.0;       // slid distance of the command (m)
+  auto command = [&](double slid) {
+    return StepVertexTowards(cell, primitives, palm_from_sensor,
+                             origin + slid * along + offset * press, facing, seed);
+  };
 
-  // Press until contact.
+  // Press until the dome carries the normal force.
   ExplorationSample sample = SampleNow(cell, origin, along);
   const int press_steps = static_cast<int>(std::lround(req.press_timeout_s / dt));
-  for (int i = 0; i < press_steps && sample.force.norm() <= req.contact_threshold; ++i) {
+  for (int i = 0; i < press_steps && sample.force.norm() < req.normal_force; ++i) {
     offset = std::min(offset + req.max_press_speed * dt, req.max_press_offset);
-    if (!StepVertexTowards(cell, primitives, palm_from_sensor, origin + offset * press, facing, seed)) {
+    if (!command(0.0)) {
       result.reachable = false;
       result.failure = "pressing pose out of the arm's reach";
       StopArm(cell);
@@ -188,29 +207,28 @@ SlideResult Slide(TactileCell& cell, Primitives& primitives, const SlideRequest&
     sample = SampleNow(cell, origin, along);
     result.samples.push_back(sample);
   }
-  if (sample.force.norm() <= req.contact_threshold) {
+  if (sample.force.norm() < req.normal_force) {
     result.failure = "no contact to slide from";
     StopArm(cell);
     return result;
   }
   result.started = true;
-  Eigen::Vector3d last_contact = sample.vertex;
-  Eigen::Vector3d last_normal = cell.SensorFrame(Finger::kA).linear().col(2);
 
+  // The vertex of the pose before the latest sample: the pose that sample's force came from.
+  Eigen::Vector3d previous_vertex = sample.vertex;
   const double step = req.speed * dt;
   const int steps = static_cast<int>(std::ceil(req.max_travel / step));
   for (int i = 1; i <= steps; ++i) {
-    s = std::min(i * step, req.max_travel);
     // Proportional pressing law on the normal force, rate- and depth-limited.
     const double rate = std::clamp(req.press_gain * (req.normal_force - sample.force.z()),
                                    -req.max_press_speed, req.max_press_speed);
     offset = std::clamp(offset + rate * dt, -req.max_press_offset, req.max_press_offset);
-    if (!StepVertexTowards(cell, primitives, palm_from_sensor, origin + s * along + offset * press,
-                           facing, seed)) {
+    if (!command(std::min(i * step, req.max_travel))) {
       result.reachable = false;
       result.failure = "slide path leaves the arm's reach";
       break;
     }
+    const Eigen::Vector3d vertex_before = sample.vertex;
     sample = SampleNow(cell, origin, along);
     result.samples.push_back(sample);
     result.travel = sample.travel;
@@ -218,24 +236,17 @@ SlideResult Slide(TactileCell& cell, Primitives& primitives, const SlideRequest&
       result.separated = true;
       break;
     }
-    last_contact = sample.vertex;
-    last_normal = cell.SensorFrame(Finger::kA).linear().col(2);
+    previous_vertex = vertex_before;
   }
   StopArm(cell);
-  result.separate_point = last_contact;
-
-  // Edge estimate: the separate point is where the dome's vertex was, not where the edge is.
-  // Past a convex edge the sphere keeps touching the edge until its centre is a radius away
-  // from it, so the vertex overshoots the edge by sqrt(r^2 - c^2), c the centre's distance
-  // from the face plane.
-  const double r = cell.config().gripper.dome_radius;
-  const Eigen::Vector3d face_normal = -press;
-  const Eigen::Vector3d face_point =
-      req.face_point ? *req.face_point : origin;
-  const Eigen::Vector3d centre = last_contact - r * last_normal;
-  const double c = std::clamp((centre - face_point).dot(face_normal), 0.0, r);
-  const Eigen::Vector3d on_face = centre - (centre - face_point).dot(face_normal) * face_normal;
-  result.edge_point = on_face - std::sqrt(r * r - c * c) * along;
+  // No correction for the dome's radius. Past a sharp edge a quasi-static sphere would keep
+  // touching until its centre is a radius from the edge, sqrt(2 r delta) ~ 1.2 mm beyond it for
+  // 0.2 N on a 10 mm dome; in this cell the contact's damping lets the force fall to zero
+  // earlier, and the object's box has edges rounded by its 1 mm collision margin, where the
+  // dome starts to roll 1 mm before the nominal edge. Measured against the true edges
+  // (tests/tactile/exploration_test.cc) the raw point is within about 0.7 mm for 10-40 mm/s and
+  // 0.15-0.3 N, while the sharp-edge correction moves it 1-1.8 mm to the wrong side.
+  result.separate_point = previous_vertex;
   return result;
 }
 

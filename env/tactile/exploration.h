@@ -41,14 +41,16 @@ Eigen::Isometry3d SettleExploratoryFinger(TactileCell& cell, Primitives& primiti
                                           double max_wait_s = 1.5);
 
 /// The palm pose that puts finger A's sensor frame origin at `vertex` with the dome facing along
-/// the horizontal part of `facing` and the palm pointing down. `palm_from_sensor` as returned by
-/// SettleExploratoryFinger. `facing` must not be vertical.
+/// the horizontal part of `facing` and the palm pointing down. Only the translation of
+/// `palm_from_sensor` (as returned by SettleExploratoryFinger) is used: finger A straight, its
+/// dome normal is palm -x. `facing` must not be vertical.
 Eigen::Isometry3d PalmPoseForVertex(const Eigen::Isometry3d& palm_from_sensor,
                                     const Eigen::Vector3d& vertex, const Eigen::Vector3d& facing);
 
-/// Moves finger A's vertex in a straight line to `vertex`, dome facing `facing`, at `speed`
-/// (m/s) without watching the sensor (free-space moves: to a starting position, retreats).
-/// Settles the exploratory finger first. False when the path is out of the arm's reach.
+/// Moves the palm in a straight line (Primitives::MovePalmLinear, mean speed `speed` in m/s) to
+/// the pose that puts finger A's vertex at `vertex`, dome facing `facing`, without watching the
+/// sensor: free-space moves to a starting position and retreats. Settles the exploratory finger
+/// first. False when the path is out of the arm's reach.
 bool MoveVertexTo(TactileCell& cell, Primitives& primitives, const Eigen::Vector3d& vertex,
                   const Eigen::Vector3d& facing, double speed);
 
@@ -58,23 +60,31 @@ struct ProbeRequest {
   Eigen::Vector3d start = Eigen::Vector3d::Zero();  ///< vertex position to start from (world)
   /// Unit motion direction (world), e.g. -x. Its horizontal part is also the dome's facing.
   Eigen::Vector3d direction = -Eigen::Vector3d::UnitX();
-  double max_travel = 0.05;           ///< m: the target plane's distance from the start
-  double speed = 0.02;                ///< m/s while watching for contact
-  double contact_threshold = 0.3;     ///< N: contact once |f_A| exceeds it (the paper's bar f_eps)
-  double approach_speed = 0.1;        ///< m/s for the free move to `start`
+  double max_travel = 0.05;        ///< m: the target plane's distance from the start
+  /// m/s while watching for contact; the contact point is good to about one step of travel
+  /// (speed x time step), and the first-touch force grows with it (damping).
+  double speed = 0.02;
+  double contact_threshold = 0.3;  ///< N: contact once |f_A| exceeds it (the paper's bar f_eps)
+  double approach_speed = 0.1;     ///< m/s for the free move to `start`
 };
 
 struct ProbeResult {
   bool reachable = true;  ///< false: the start or the path is out of reach (failure says which)
   std::string failure;
   bool contact = false;
-  /// Where the dome touched the surface (world): the vertex at the first contact step, moved
-  /// back along the motion by the dome's estimated penetration (see exploration.cc). Valid when
-  /// contact is true.
+  /// Where the dome's vertex met the surface (world), valid when contact is true. A step's
+  /// reading is the impulse that stopped the pose before it from overlapping the surface
+  /// (Bullet solves the contacts of the pose a step starts from), so this is the vertex of the
+  /// last sample that read no force at all: on the surface to within a step of travel (0.02 mm
+  /// at 20 mm/s). Not corrected by force / dome stiffness: at first touch the reading is the
+  /// contact's damping against the approach speed (about 2 N at 20 mm/s on object 1), not a
+  /// compression of the dome, and F / k would move the point about 0.7 mm too far back.
   Eigen::Vector3d contact_point = Eigen::Vector3d::Zero();
-  /// The vertex itself at the first contact step (world), uncorrected.
+  /// The vertex at the step whose reading crossed the threshold (world), uncorrected.
   Eigen::Vector3d contact_vertex = Eigen::Vector3d::Zero();
-  double penetration = 0.0;  ///< m, the correction applied (contact_vertex - contact_point)
+  /// m from contact_point to contact_vertex along the direction: how far the vertex moved
+  /// between touching and the reading that detected the touch.
+  double detection_lag = 0.0;
   double travel = 0.0;       ///< m the vertex moved along `direction` until contact or the end
   std::vector<ExplorationSample> samples;  ///< every step of the guarded move
 };
@@ -84,51 +94,47 @@ struct ProbeResult {
 /// ready for Slide). Gripper in exploratory mode throughout.
 ProbeResult Probe(TactileCell& cell, Primitives& primitives, const ProbeRequest& request);
 
-/// Sliding the dome along a face from a contact, pressing with a small normal force.
+/// Sliding the dome along a face from a contact, pressing with a small normal force (the
+/// paper's footnote 2: a non-zero contact force during the entire movement).
 struct SlideRequest {
   /// Unit direction to slide along (world), parallel to the face: horizontal along it or up.
   /// Its part along `press_direction` is removed.
   Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();
-  /// Unit direction into the face (world, horizontal): minus the face's outward normal, usually
-  /// the probe's direction. The dome faces along it.
+  /// Unit direction into the face (world, horizontal): minus the face's outward normal, e.g.
+  /// from FaceFromContacts, or the probe's direction. The dome keeps the facing it has.
   Eigen::Vector3d press_direction = -Eigen::Vector3d::UnitX();
-  /// A point of the face plane (e.g. the probe's contact_point); used to locate the sphere
-  /// against the face for the edge estimate. Empty: the vertex at the start, less the dome's
-  /// compression under the force read there.
-  std::optional<Eigen::Vector3d> face_point;
-  double speed = 0.02;             ///< m/s along `direction`
-  double max_travel = 0.1;         ///< m along `direction`
-  double normal_force = 0.5;       ///< N the pressing law holds
+  double speed = 0.02;        ///< m/s along `direction`
+  double max_travel = 0.1;    ///< m along `direction`
+  /// N the pressing law holds. Small, so that the slide neither pushes the object over the
+  /// table (held at 0.5 N toward its end, object 1 turned by about 1 mm) nor sinks the dome deep.
+  double normal_force = 0.2;
   /// m/s of pressing per N of force error: the proportional law moves the vertex along
-  /// press_direction at gain * (normal_force - f_n).
-  double press_gain = 0.01;
-  double max_press_speed = 0.005;  ///< m/s, bound of the pressing correction
-  /// m: the pressing correction stays within this distance of the start, so that the law cannot
-  /// chase the dome around an edge.
-  double max_press_offset = 0.0015;
-  double contact_threshold = 0.3;     ///< N: |f_A| needed before sliding starts
-  double separate_threshold = 0.05;   ///< N: separated once |f_A| falls below it (underline f_eps)
-  double press_timeout_s = 1.0;       ///< for reaching contact before sliding
+  /// press_direction at press_gain * (normal_force - f_n). Slow on purpose: past an edge the
+  /// force falls, and a fast law would chase the dome around the edge.
+  double press_gain = 0.002;
+  double max_press_speed = 0.002;   ///< m/s, bound of the pressing rate
+  double max_press_offset = 0.002;  ///< m, bound of the pressing depth from the start
+  double separate_threshold = 0.05;  ///< N: separated once |f_A| falls below it (underline f_eps)
+  double press_timeout_s = 1.0;      ///< for reaching normal_force before sliding
 };
 
 struct SlideResult {
   bool reachable = true;
   std::string failure;
-  bool started = false;    ///< contact was made (or held) before sliding
+  bool started = false;    ///< normal_force was reached before sliding
   bool separated = false;  ///< |f_A| fell below the threshold within max_travel
-  /// The vertex at the last step in contact (world): the paper's separate point.
+  /// The paper's separate point: the vertex at the last pose in contact (world), i.e. the pose
+  /// whose overlap produced the last reading above the threshold (one step before it). Valid
+  /// when separated. Not moved back by a dome-radius model: see exploration.cc.
   Eigen::Vector3d separate_point = Eigen::Vector3d::Zero();
-  /// Where the edge the dome left crosses the slide line, from separate_point corrected for the
-  /// dome's radius (see exploration.cc): on the face plane. Valid when separated.
-  Eigen::Vector3d edge_point = Eigen::Vector3d::Zero();
   double travel = 0.0;  ///< m slid along `direction`
   std::vector<ExplorationSample> samples;  ///< every step of the press and the slide
 };
 
-/// Presses finger A's dome onto the face it touches (press_direction) until |f_A| exceeds the
-/// contact threshold, then slides along `direction` holding normal_force with a proportional
-/// law on the pressing depth, until |f_A| < separate_threshold. Stops the arm there; the dome is
-/// then just off the edge. Gripper in exploratory mode throughout.
+/// Presses finger A's dome onto the face it touches (along press_direction) until |f_A|
+/// reaches normal_force, then slides along `direction` holding normal_force with a
+/// proportional law on the pressing depth, until |f_A| < separate_threshold. Stops the arm
+/// there, just past the edge. Gripper in exploratory mode throughout.
 SlideResult Slide(TactileCell& cell, Primitives& primitives, const SlideRequest& request);
 
 // ---------------------------------------------------------------------------------------------

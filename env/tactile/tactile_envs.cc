@@ -10,6 +10,7 @@
 #include "liftgym/env/options.h"
 #include "liftgym/env/registry.h"
 #include "liftgym/env/rng.h"
+#include "tactile/exploration.h"
 #include "tactile/object_body.h"
 #include "tactile/object_description.h"
 #include "tactile/optoforce_sensor.h"
@@ -276,15 +277,19 @@ class TactileProbeEnv final : public Env {
     spec_.observation_space = TactileScene::ObservationSpace({
         // Outcome of the last primitive: 0 done, 1 no contact, 2 unreachable, 3 slip detected.
         {"outcome", Space::Discrete(4)},
+        // The last probe's contact point or the last slide's separate point (world, m; zeros
+        // before any): the exploratory sensor's vertex there.
+        {"point", Space::Box(DType::kFloat64, {3}, -2.0, 2.0)},
     });
     spec_.action_space = Space::Dict({
-        // 0 probe, 1 slide, 2 lift. Only lift is served until the exploration primitives land.
-        {"primitive", Space::Discrete(1, 2)},
-        // (unused until the exploration primitives land) start xyz, direction xyz, travel, speed
+        // 0 probe, 1 slide, 2 lift; only the chosen primitive's parameters are read.
+        {"primitive", Space::Discrete(3)},
+        // probe: start xyz of the exploratory sensor's vertex (m), direction xyz (normalised
+        // here), maximum travel to the target plane (m), speed (m/s)
         {"probe", Space::Box(DType::kFloat64, {8},
                              {kWorkXMin, kWorkYMin, kWorkZMin, -1, -1, -1, 0.0, 0.005},
                              {kWorkXMax, kWorkYMax, kWorkZMax, 1, 1, 1, 0.3, 0.1})},
-        // direction xyz, travel, speed
+        // slide, from the last probe's contact: direction xyz, maximum travel (m), speed (m/s)
         {"slide", Space::Box(DType::kFloat64, {5}, {-1, -1, -1, 0.0, 0.005}, {1, 1, 1, 0.3, 0.1})},
         // grasp x, y (m), axis theta (rad), grasp height (m), half width (m), grasp force (N at
         // finger A), lift height dh (m)
@@ -309,6 +314,8 @@ class TactileProbeEnv final : public Env {
   ResetResult Reset(std::optional<std::uint64_t> seed, const Value& options) override {
     scene_.Reset(seed, options);
     scene_.TakeSamples();
+    point_ = Eigen::Vector3d::Zero();
+    press_direction_.reset();
     ResetResult r;
     r.observation = Observation(Outcome::kDone);
     r.info.Set("ground_truth", scene_.GroundTruth());
@@ -323,8 +330,8 @@ class TactileProbeEnv final : public Env {
     const double start = scene_.cell().time_s();
     switch (primitive) {
       case Primitive::kLift: outcome = RunLift(action.At("lift").tensor().ToDoubles(), r.info); break;
-      case Primitive::kProbe:
-      case Primitive::kSlide: break;  // outside the action space: CheckedEnv refuses them
+      case Primitive::kProbe: outcome = RunProbe(action.At("probe").tensor().ToDoubles(), r.info); break;
+      case Primitive::kSlide: outcome = RunSlide(action.At("slide").tensor().ToDoubles(), r.info); break;
     }
     r.observation = Observation(outcome);
     r.info.Set("ground_truth", scene_.GroundTruth());
@@ -337,7 +344,94 @@ class TactileProbeEnv final : public Env {
   Value Observation(Outcome outcome) const {
     Value obs = scene_.Observation();
     obs.Set("outcome", Value::Integer(static_cast<std::int64_t>(outcome)));
+    obs.Set("point", Vec(point_));
     return obs;
+  }
+
+  static Eigen::Vector3d Direction(const std::vector<double>& a, std::size_t first, const char* what) {
+    const Eigen::Vector3d d(a[first], a[first + 1], a[first + 2]);
+    if (d.norm() < 1e-6) {
+      Fail(ErrorCode::kInvalidArgument, std::string("action.") + what +
+                                            ": the direction (elements " + std::to_string(first) +
+                                            ".." + std::to_string(first + 2) + ") must not be zero");
+    }
+    return d.normalized();
+  }
+
+  // The exploratory sensor's stream over a guarded move, at the sensor rate.
+  Value SensorStream(double t0) {
+    const auto samples = scene_.TakeSamples()[0];
+    std::vector<double> times;
+    std::vector<float> forces;
+    for (const OptoForceSample& s : samples) {
+      if (s.time < t0 - 1e-9) continue;
+      times.push_back(s.time);
+      for (int j = 0; j < 3; ++j) forces.push_back(static_cast<float>(s.force[j]));
+    }
+    Value stream = Value::Dict();
+    stream.Set("time", Value::Of(Tensor::Vector<double>(times)));
+    stream.Set("force_a", Value::Of(Tensor::FromValues<float>({static_cast<std::int64_t>(times.size()), 3}, forces)));
+    return stream;
+  }
+
+  Outcome RunProbe(const std::vector<double>& a, Value& info) {
+    ProbeRequest req;
+    req.start = Eigen::Vector3d(a[0], a[1], a[2]);
+    req.direction = Direction(a, 3, "probe");
+    req.max_travel = a[6];
+    req.speed = a[7];
+    TactileCell& cell = scene_.cell();
+    scene_.TakeSamples();
+    const ProbeResult result = Probe(cell, scene_.primitives(), req);
+    const double t0 = result.samples.empty() ? cell.time_s() : result.samples.front().time_s;
+    Value probe = SensorStream(t0);
+    probe.Set("contact", Value::Flag(result.contact));
+    probe.Set("travel", Value::Number(result.travel));
+    if (!result.reachable) {
+      probe.Set("failure", Value::Text(result.failure));
+      info.Set("probe", probe);
+      press_direction_.reset();
+      return Outcome::kUnreachable;
+    }
+    info.Set("probe", probe);
+    if (!result.contact) {
+      press_direction_.reset();
+      return Outcome::kNoContact;
+    }
+    point_ = result.contact_point;
+    press_direction_ = req.direction;
+    return Outcome::kDone;
+  }
+
+  Outcome RunSlide(const std::vector<double>& a, Value& info) {
+    Value slide = Value::Dict();
+    if (!press_direction_) {
+      slide.Set("failure", Value::Text("slide needs a contact: probe first"));
+      info.Set("slide", slide);
+      return Outcome::kNoContact;
+    }
+    SlideRequest req;
+    req.direction = Direction(a, 0, "slide");
+    req.press_direction = *press_direction_;
+    req.max_travel = a[3];
+    req.speed = a[4];
+    TactileCell& cell = scene_.cell();
+    scene_.TakeSamples();
+    const SlideResult result = Slide(cell, scene_.primitives(), req);
+    const double t0 = result.samples.empty() ? cell.time_s() : result.samples.front().time_s;
+    slide = SensorStream(t0);
+    slide.Set("separated", Value::Flag(result.separated));
+    slide.Set("travel", Value::Number(result.travel));
+    press_direction_.reset();  // after a slide the finger is off the face
+    if (!result.reachable) {
+      slide.Set("failure", Value::Text(result.failure));
+      info.Set("slide", slide);
+      return Outcome::kUnreachable;
+    }
+    info.Set("slide", slide);
+    if (!result.started || !result.separated) return Outcome::kNoContact;
+    point_ = result.separate_point;
+    return Outcome::kDone;
   }
 
   // Runs the lift and records the sensors over the lift and hold, at the sensor rate.
@@ -420,6 +514,8 @@ class TactileProbeEnv final : public Env {
 
   EnvSpec spec_;
   TactileScene scene_;
+  Eigen::Vector3d point_ = Eigen::Vector3d::Zero();
+  std::optional<Eigen::Vector3d> press_direction_;  // set while the last probe holds a contact
 };
 
 // --- TactileCell-v0 --------------------------------------------------------------------------

@@ -162,3 +162,45 @@ TEST(TactileCellEnv, PalmFollowsTheCommandedVelocity) {
 
 }  // namespace
 }  // namespace liftgym
+
+namespace liftgym {
+namespace {
+
+TEST(TactileProbe, ProbeFindsTheFaceAndSlideFindsTheEdge) {
+  auto env = Registry::Builtin().Make("TactileProbe-v0", Value::Dict(), 8);
+  const Value truth = env->Reset(8, Value::Dict()).info.At("ground_truth");
+  const auto pose = truth.At("object_pose").tensor().ToDoubles();
+  const auto size = truth.At("size").tensor().ToDoubles();
+  const Eigen::Vector3d centre(pose[0], pose[1], pose[2]);
+  const Eigen::Vector3d axis(std::cos(pose[3]), std::sin(pose[3]), 0);
+  const Eigen::Vector3d normal(-std::sin(pose[3]), std::cos(pose[3]), 0);  // the +y side face
+  const Eigen::Vector3d start = centre + normal * (size[1] / 2 + 0.03) + Eigen::Vector3d(0, 0, 0.01);
+  Value probe = Value::Dict();
+  probe.Set("primitive", Value::Integer(0));
+  probe.Set("probe", Value::Of(Tensor::FromValues<double>(
+                         {8}, {start.x(), start.y(), start.z(), -normal.x(), -normal.y(), 0, 0.06, 0.02})));
+  probe.Set("slide", Value::Of(Tensor::FromValues<double>({5}, {1, 0, 0, 0.1, 0.02})));
+  probe.Set("lift", Value::Of(Tensor::FromValues<double>({7}, {0.75, 0, 0, 0.03, 0.02, 4, 0.03})));
+  const StepResult hit = env->Step(probe);
+  ASSERT_EQ(hit.observation.At("outcome").integer(), 0);
+  const auto p = hit.observation.At("point").tensor().ToDoubles();
+  const Eigen::Vector3d point(p[0], p[1], p[2]);
+  EXPECT_NEAR((point - centre).dot(normal), size[1] / 2, 1e-3) << "contact off the true face";
+  EXPECT_GT(hit.info.At("probe").At("time").tensor().size(), 10);
+
+  // Slide along the axis toward the +x end: separates at the end edge.
+  Value slide = probe;
+  slide.Set("primitive", Value::Integer(1));
+  const double reach = size[0] / 2 - (point - centre).dot(axis) + 0.03;
+  slide.Set("slide", Value::Of(Tensor::FromValues<double>({5}, {axis.x(), axis.y(), 0, reach, 0.02})));
+  const StepResult off = env->Step(slide);
+  ASSERT_EQ(off.observation.At("outcome").integer(), 0);
+  const auto q = off.observation.At("point").tensor().ToDoubles();
+  EXPECT_NEAR((Eigen::Vector3d(q[0], q[1], q[2]) - centre).dot(axis), size[0] / 2, 1e-3)
+      << "separate point off the true edge";
+  // A slide without a fresh contact is refused as no contact, not an error.
+  EXPECT_EQ(env->Step(slide).observation.At("outcome").integer(), 1);
+}
+
+}  // namespace
+}  // namespace liftgym
