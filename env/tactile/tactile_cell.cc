@@ -305,15 +305,14 @@ void TactileCell::UpdateDistalTargets() {
 double TactileCell::FingerAngle(Finger finger) const { return robot_->getJointPos(ProximalLink(finger)); }
 
 double TactileCell::PinchAngleForGap(Finger finger, double half_gap) const {
-  // In pinch mode the dome's vertex sits at x_base (along the closing direction) of
-  //   L1 sin(theta) + t + 2 r... : the distal link stays parallel to z, so only the proximal
-  // link's swing moves it. Closing direction distance from the pivot to the grasp centre:
+  // Pinch mode keeps the distal link parallel to the approach axis, so only the proximal link's
+  // swing moves the dome: its vertex lies L1 sin(theta) + t + r along the closing direction from
+  // the pivot. The plane |x| = half_gap is (finger_base_x - half_gap) / cos(scissor) away along
+  // that direction (the scissor turn tilts B's and C's closing planes).
   const GripperGeometry& g = config_.gripper;
   const double scissor = finger == Finger::kA ? 0.0 : g.scissor_pinch;
-  // The pivot is finger_base_x from the centre plane; along the tilted closing direction the
-  // plane |x| = half_gap is (finger_base_x - half_gap) / cos(scissor) away.
   const double reach = (g.finger_base_x - half_gap) / std::cos(scissor);
-  const double vertex_offset = g.link_half_thickness + g.dome_radius;  // vertex beyond the link axis
+  const double vertex_offset = g.link_half_thickness + g.dome_radius;
   const double s = std::clamp((reach - vertex_offset) / g.proximal_length, -1.0, 1.0);
   return std::asin(s);
 }
