@@ -2,3 +2,11 @@
 add_executable(push_agent push_agent.cc)
 target_link_libraries(push_agent PRIVATE liftgym::client)
 liftgym_set_warnings(push_agent)
+
+# tactile_rho_curve measures the simulated cell itself (Fig. 3), so it links the env layer
+# in-process rather than going through a server.
+add_executable(tactile_rho_curve tactile_rho_curve.cc)
+target_link_libraries(tactile_rho_curve PRIVATE liftgym::env Threads::Threads)
+target_compile_definitions(tactile_rho_curve PRIVATE
+  LIFTGYM_RHO_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/plot_rho_curve.py")
+liftgym_set_warnings(tactile_rho_curve)

@@ -30,3 +30,4 @@ liftgym_add_test(signal_stats_test SOURCES tactile/signal_stats_test.cc LIBS lif
 liftgym_add_test(tactile_envs_test SOURCES tactile/tactile_envs_test.cc LIBS liftgym::env
                  LABEL tactile TIMEOUT 300)
 liftgym_add_test(exploration_test SOURCES tactile/exploration_test.cc LIBS liftgym::env LABEL tactile TIMEOUT 300)
+liftgym_add_test(tactile_objects_test SOURCES tactile/tactile_objects_test.cc LIBS liftgym::env LABEL tactile TIMEOUT 300)
