@@ -116,25 +116,42 @@ LiftResult Primitives::Lift(const LiftRequest& req) {
     return result;
   }
 
-  // Close each finger by position until its sensor reads its share of the grasp force: A
-  // carries the whole force, B and C half each (A opposes both). The domes are viscoelastic, so
-  // a force read while closing includes the damping term c v; the fast phase stops short and a
-  // step-and-settle phase then adds small position steps until the settled force is reached.
+  // Close by position until the sensors read the grasp force: A carries the whole force, B and
+  // C half each (A opposes both). B and C move as one mirrored pair, as the gripper drives them
+  // in pinch mode: closing them separately would lock different shear into their contacts
+  // (Bullet's friction has no shear compliance), which skews the lifting forces they record.
+  // The domes are viscoelastic, so a force read while closing includes the damping term c v;
+  // the fast phase stops short and a step-and-settle phase then adds small position steps
+  // until the settled force is reached.
   const double dt = cell_.config().time_step_s;
-  const double target[3] = {req.grasp_force, req.grasp_force / 2, req.grasp_force / 2};
-  auto force = [&](Finger f) { return cell_.DomeForceSensor(f).z(); };
-  std::array<bool, 3> done{};
+  struct Group {
+    std::vector<Finger> fingers;
+    double target;
+    double angle;
+  };
+  std::array<Group, 2> groups = {
+      Group{{Finger::kA}, req.grasp_force, angle[0]},
+      Group{{Finger::kB, Finger::kC}, req.grasp_force / 2, std::min(angle[1], angle[2])}};
+  auto force = [&](const Group& group) {
+    double sum = 0;
+    for (Finger f : group.fingers) sum += cell_.DomeForceSensor(f).z();
+    return sum / static_cast<double>(group.fingers.size());
+  };
+  auto command = [&](Group& group, double new_angle) {
+    group.angle = std::min(new_angle, g.proximal_upper);
+    for (Finger f : group.fingers) cell_.SetFingerTarget(f, group.angle, 60.0);
+  };
+  std::array<bool, 2> done{};
   const double dtheta = req.close_speed * dt / g.proximal_length;
-  for (double t = 0; t < kCloseTimeout && !(done[0] && done[1] && done[2]); t += dt) {
-    for (Finger f : kFingers) {
-      const auto k = static_cast<std::size_t>(f);
+  for (double t = 0; t < kCloseTimeout && !(done[0] && done[1]); t += dt) {
+    for (std::size_t k = 0; k < groups.size(); ++k) {
       if (done[k]) continue;
-      if (force(f) >= kFastPhaseFraction * target[k] || angle[k] >= g.proximal_upper) {
+      if (force(groups[k]) >= kFastPhaseFraction * groups[k].target ||
+          groups[k].angle >= g.proximal_upper) {
         done[k] = true;
         continue;
       }
-      angle[k] = std::min(angle[k] + dtheta, g.proximal_upper);
-      cell_.SetFingerTarget(f, angle[k], 60.0);
+      command(groups[k], groups[k].angle + dtheta);
     }
     Step();
   }
@@ -143,16 +160,14 @@ LiftResult Primitives::Lift(const LiftRequest& req) {
   for (int round = 0; round < kSettleRounds && !settled; ++round) {
     Wait(kSettleStep);
     settled = true;
-    for (Finger f : kFingers) {
-      const auto k = static_cast<std::size_t>(f);
-      const double missing = target[k] - force(f);
-      if (missing <= kForceTolerance * target[k]) continue;
+    for (Group& group : groups) {
+      const double missing = group.target - force(group);
+      if (missing <= kForceTolerance * group.target) continue;
       settled = false;
       // Vertex travel for the missing force through the dome alone: never more than needed,
       // since an object in series only makes the contact softer.
       const double travel = std::max(missing / stiffness, kMinFineTravel);
-      angle[k] = std::min(angle[k] + travel / g.proximal_length, g.proximal_upper);
-      cell_.SetFingerTarget(f, angle[k], 60.0);
+      command(group, group.angle + travel / g.proximal_length);
     }
   }
   result.contact = settled;
