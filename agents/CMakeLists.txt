@@ -1,4 +1,8 @@
 # Agents are clients like any external one: they reach envs through liftgym::client.
+
+# The tactile agent's estimators (no sockets): geometry, CoM search, discrimination.
+liftgym_add_library(liftgym_agents agents SOURCES tactile/discrimination.cc)
+target_include_directories(liftgym_agents PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(push_agent push_agent.cc)
 target_link_libraries(push_agent PRIVATE liftgym::client)
 liftgym_set_warnings(push_agent)

@@ -31,3 +31,8 @@ liftgym_add_test(tactile_envs_test SOURCES tactile/tactile_envs_test.cc LIBS lif
                  LABEL tactile TIMEOUT 300)
 liftgym_add_test(exploration_test SOURCES tactile/exploration_test.cc LIBS liftgym::env LABEL tactile TIMEOUT 300)
 liftgym_add_test(tactile_objects_test SOURCES tactile/tactile_objects_test.cc LIBS liftgym::env LABEL tactile TIMEOUT 300)
+liftgym_add_test(discrimination_test SOURCES agents/discrimination_test.cc LIBS liftgym::agents
+                 LABEL agents)
+add_test(NAME plot_tactile_test
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/agents/test_plot_tactile.py -v)
+set_tests_properties(plot_tactile_test PROPERTIES LABELS agents TIMEOUT 120)
