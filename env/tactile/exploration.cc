@@ -216,6 +216,11 @@ SlideResult Slide(TactileCell& cell, Primitives& primitives, const SlideRequest&
 
   // The vertex of the pose before the latest sample: the pose that sample's force came from.
   Eigen::Vector3d previous_vertex = sample.vertex;
+  // Separation must last a few steps: the dome rides on shear springs, and the start of a
+  // slide can make it ring through a brief dip in contact force.
+  constexpr int kSeparateSteps = 5;
+  int below = 0;
+  Eigen::Vector3d first_below_vertex = sample.vertex;
   const double step = req.speed * dt;
   const int steps = static_cast<int>(std::ceil(req.max_travel / step));
   for (int i = 1; i <= steps; ++i) {
@@ -233,10 +238,16 @@ SlideResult Slide(TactileCell& cell, Primitives& primitives, const SlideRequest&
     result.samples.push_back(sample);
     result.travel = sample.travel;
     if (sample.force.norm() < req.separate_threshold) {
-      result.separated = true;
-      break;
+      if (below++ == 0) first_below_vertex = vertex_before;
+      if (below >= kSeparateSteps) {
+        result.separated = true;
+        previous_vertex = first_below_vertex;
+        break;
+      }
+    } else {
+      below = 0;
+      previous_vertex = vertex_before;
     }
-    previous_vertex = vertex_before;
   }
   StopArm(cell);
   // No correction for the dome's radius. Past a sharp edge a quasi-static sphere would keep

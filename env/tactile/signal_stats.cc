@@ -222,8 +222,9 @@ bool LinearSlipDetector::Update(double time, double tangential_force, double nor
   slope_.Add(time, tangential_force);
   const std::optional<double> rate = slope_.slope();
   const bool window_full = slope_.span_since_reset() >= config_.slope_window_s - kTimeEpsilon;
-  const bool condition = window_full && rate.has_value() &&
-                         *rate < -config_.drop_rate_threshold_n_per_s &&
+  const double threshold = std::max(config_.drop_rate_threshold_n_per_s,
+                                    config_.relative_drop_rate_per_s * std::abs(tangential_force));
+  const bool condition = window_full && rate.has_value() && *rate < -threshold &&
                          normal_force >= config_.min_normal_force_n;
   if (!condition) {
     condition_since_.reset();

@@ -106,6 +106,10 @@ struct LinearSlipConfig {
   /// Slip when the tangential force falls faster than this (N/s): rate < -threshold. A lift
   /// loads each finger at a few N/s and holds it constant; a slipping contact sheds its load.
   double drop_rate_threshold_n_per_s = 1.0;
+  /// ... or faster than this fraction of the force per second, when that is larger (1/s): a
+  /// contact carrying more load rings more at lift-off, while a slip sheds its load quickly.
+  /// 0 keeps the absolute threshold alone.
+  double relative_drop_rate_per_s = 0.0;
   /// The falling-rate condition must hold this long before slip is reported (s); 0 = at once.
   double min_duration_s = 0.02;
   /// The contact must press at least this hard (N); below it there is no grasp to slip from

@@ -11,7 +11,7 @@ namespace {
 
 constexpr int kArmLinks = 6;
 constexpr int kPalmLink = 6;
-constexpr int kLinkCount = 16;
+constexpr int kLinkCount = 19;
 constexpr double kMinTipForce = 15.0;  // N, Robotiq 3-Finger grip force range
 constexpr double kMaxTipForce = 60.0;
 // Exploratory mode: B and C curled out of the way, A straight (shared/reference/hardware.md
@@ -150,10 +150,14 @@ void TactileCell::BuildRobot() {
                           BoxInertia(g.distal_mass, 2 * t, 2 * t, g.distal_length), ProximalLink(f),
                           btQuaternion(0, 0, 0, 1), ToBt(0, 1, 0), ToBt(0, 0, g.proximal_length / 2),
                           ToBt(0, 0, g.distal_length / 2), true);
-    // The dome: its centre on the distal link's inner face, near the tip.
-    robot_->setupFixed(DomeLink(f), 0.01f, ToBt(1e-6, 1e-6, 1e-6), DistalLink(f),
-                       btQuaternion(0, 0, 0, 1), ToBt(t, 0, g.distal_length / 2 - g.dome_radius),
-                       ToBt(0, 0, 0), true);
+    // The dome: its centre on the distal link's inner face, near the tip, free to shear along
+    // the finger (z) and across it (y) on two spring joints.
+    robot_->setupPrismatic(ShearAlongLink(f), 0.005f, ToBt(1e-7, 1e-7, 1e-7), DistalLink(f),
+                           btQuaternion(0, 0, 0, 1), ToBt(0, 0, 1),
+                           ToBt(t, 0, g.distal_length / 2 - g.dome_radius), ToBt(0, 0, 0), true);
+    robot_->setupPrismatic(DomeLink(f), 0.005f, ToBt(1e-7, 1e-7, 1e-7), ShearAlongLink(f),
+                           btQuaternion(0, 0, 0, 1), ToBt(0, 1, 0), ToBt(0, 0, 0), ToBt(0, 0, 0),
+                           true);
   }
   robot_->finalizeMultiDof();
   world_->world().addMultiBody(robot_.get());
@@ -178,6 +182,7 @@ void TactileCell::BuildRobot() {
   for (Finger f : kFingers) {
     add_collider(ProximalLink(f), std::make_unique<btBoxShape>(ToBt(t, t, g.proximal_length / 2)));
     add_collider(DistalLink(f), std::make_unique<btBoxShape>(ToBt(t, t, g.distal_length / 2)));
+    add_collider(ShearAlongLink(f), std::make_unique<btSphereShape>(0.002f), false);
     btMultiBodyLinkCollider* dome = add_collider(DomeLink(f), std::make_unique<btSphereShape>(static_cast<btScalar>(g.dome_radius)));
     dome->setContactStiffnessAndDamping(static_cast<btScalar>(config_.dome.stiffness),
                                         static_cast<btScalar>(config_.dome.damping));
@@ -222,6 +227,10 @@ void TactileCell::SetArmJointsNow(const JointVector& q) {
     robot_->setJointPos(DistalLink(f), static_cast<btScalar>(
                                            exploratory_ && f != Finger::kA ? kCurledDistal : -proximal));
     robot_->setJointVel(DistalLink(f), 0);
+    for (int link : {ShearAlongLink(f), DomeLink(f)}) {
+      robot_->setJointPos(link, 0);
+      robot_->setJointVel(link, 0);
+    }
   }
   SetArmJointTargets(q);
   UpdateDistalTargets();
@@ -344,8 +353,20 @@ Eigen::Vector3d TactileCell::DomeForceSensor(Finger finger) const {
   return -(SensorFrame(finger).linear().transpose() * DomeForceWorld(finger));
 }
 
+void TactileCell::ApplyShearSprings() {
+  const auto k = static_cast<btScalar>(config_.dome.shear_stiffness);
+  const auto c = static_cast<btScalar>(config_.dome.shear_damping);
+  for (Finger f : kFingers) {
+    for (int link : {ShearAlongLink(f), DomeLink(f)}) {
+      // Explicit spring-damper: stable while dt sqrt(k / m) < 2 (0.63 at 2000 N/m, 5 g, 1 ms).
+      robot_->addJointTorque(link, -k * robot_->getJointPos(link) - c * robot_->getJointVel(link));
+    }
+  }
+}
+
 void TactileCell::Step() {
   UpdateDistalTargets();
+  ApplyShearSprings();
   world_->Step();
   for (Finger f : kFingers) {
     dome_forces_[static_cast<std::size_t>(f)] = world_->ContactForce(DomeCollider(f), nullptr);

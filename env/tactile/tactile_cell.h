@@ -52,6 +52,13 @@ struct DomeContact {
   double stiffness = 3000.0;  // N/m
   double damping = 30.0;      // N s/m
   double friction = 1.0;      // Bullet multiplies it with the object's coefficient
+  /// The dome's shear compliance (N/m) and damping: the dome rides on two tangential spring
+  /// joints. Bullet's friction is rigid; without this, the split of a resting object's weight
+  /// between table and fingertips is statically indeterminate and the solver locks in whatever
+  /// shear the closing left (chosen: silicone of this size shears several times more easily
+  /// than it compresses... here about as stiff, to keep the spring stable at 1 ms).
+  double shear_stiffness = 2000.0;
+  double shear_damping = 3.0;
 };
 
 struct TactileCellConfig {
@@ -129,10 +136,13 @@ class TactileCell {
   void BuildTable();
   void BuildRobot();
   void UpdateDistalTargets();
-  // Links 0-5 are the arm's, 6 the palm; each finger has a proximal, a distal and a dome link.
-  static int ProximalLink(Finger f) { return 7 + 3 * static_cast<int>(f); }
-  static int DistalLink(Finger f) { return 8 + 3 * static_cast<int>(f); }
-  static int DomeLink(Finger f) { return 9 + 3 * static_cast<int>(f); }
+  // Links 0-5 are the arm's, 6 the palm; each finger has a proximal and a distal link, then the
+  // dome on two prismatic shear joints (along the finger, then across it).
+  static int ProximalLink(Finger f) { return 7 + 4 * static_cast<int>(f); }
+  static int DistalLink(Finger f) { return 8 + 4 * static_cast<int>(f); }
+  static int ShearAlongLink(Finger f) { return 9 + 4 * static_cast<int>(f); }
+  static int DomeLink(Finger f) { return 10 + 4 * static_cast<int>(f); }
+  void ApplyShearSprings();
 
   TactileCellConfig config_;
   Ur10Kinematics kinematics_;

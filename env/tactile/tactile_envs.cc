@@ -464,7 +464,12 @@ class TactileProbeEnv final : public Env {
     std::vector<double> times;
     std::array<std::vector<double>, 3> lifting, normal;
     std::array<std::vector<float>, 3> raw;
-    std::array<LinearSlipDetector, 3> slip;
+    // Lift-off makes a loaded contact ring (the object settles on the domes' shear springs):
+    // a slip must shed more than 4% of the load per 10 ms to count.
+    LinearSlipConfig slip_config;
+    slip_config.relative_drop_rate_per_s = 4.0;
+    std::array<LinearSlipDetector, 3> slip{LinearSlipDetector(slip_config), LinearSlipDetector(slip_config),
+                                           LinearSlipDetector(slip_config)};
     for (std::size_t k = 0; k < 3; ++k) {
       for (const OptoForceSample& s : samples[k]) {
         if (s.time < t0 - 1e-9 || s.time > t1 + 1e-9) continue;
