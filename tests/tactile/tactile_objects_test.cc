@@ -158,6 +158,9 @@ TEST_P(TableIObject, PinchLiftAtTheCentreOfMassMatchesTheStatics) {
   EXPECT_NEAR(fb + fc, lift.mg / 2, 0.15 * lift.mg / 2);
   EXPECT_NEAR(lift.hold_lifting_force[0], lift.mg / 2, 0.15 * lift.mg / 2);
   EXPECT_LT(lift.result.object_tilt * 180 / M_PI, 2.0);
+  // The torque condition holds at the CoM for every class (Sec. III-B-2), so the paper's method
+  // can stop its search there.
+  EXPECT_GE(lift.rho_bc, kDelta);
 }
 
 INSTANTIATE_TEST_SUITE_P(Catalogue, TableIObject, ::testing::ValuesIn(TableIObjectNames()),
