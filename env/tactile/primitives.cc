@@ -11,6 +11,8 @@ constexpr double kOpenClearance = 0.012;     // m between an open fingertip and 
 constexpr double kTravelSpeed = 0.25;        // m/s for moves in free space
 constexpr double kCloseTimeout = 3.0;        // s
 constexpr double kSettle = 0.1;              // s after closing, before lifting
+constexpr int kUnloadRounds = 10;
+constexpr double kUnloadTolerance = 0.05;    // N of weight the fingertips may carry at lift start
 constexpr double kFastPhaseFraction = 0.6;   // of the grasp force, closing at full speed
 constexpr double kSettleStep = 0.02;         // s: a few dome time constants (c / k = 10 ms)
 constexpr int kSettleRounds = 40;
@@ -173,6 +175,20 @@ LiftResult Primitives::Lift(const LiftRequest& req) {
   result.contact = settled;
   if (!result.contact) result.failure = "fingers did not reach the grasp force";
   Wait(kSettle);
+  // Squeezing in pinch mode raises the fingertips a little (the proximal links swing up as they
+  // close), so the domes' shear springs end up carrying part of the weight before the lift.
+  // Lower the palm until the sensed lifting forces are back near zero, so the lift starts from
+  // the table carrying the object, as it would if the fingertips had closed horizontally.
+  const double shear = cell_.config().dome.shear_stiffness;
+  for (int round = 0; round < kUnloadRounds && shear > 0; ++round) {
+    double carried = 0;
+    for (Finger f : kFingers) carried += -cell_.DomeForceWorld(f).z();
+    if (carried < kUnloadTolerance) break;
+    Eigen::Isometry3d lower = cell_.PalmPose();
+    lower.translation().z() -= carried / (3 * shear);
+    MovePalmLinear(lower, req.lift_speed);
+    Wait(kSettleStep);
+  }
 
   const btVector3 start = truth_object_ ? truth_object_->getCenterOfMassPosition() : btVector3(0, 0, 0);
   // Lift and hold, recording every step.

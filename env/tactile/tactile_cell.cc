@@ -14,6 +14,8 @@ constexpr int kPalmLink = 6;
 constexpr int kLinkCount = 19;
 constexpr double kMinTipForce = 15.0;  // N, Robotiq 3-Finger grip force range
 constexpr double kMaxTipForce = 60.0;
+// The dome and its sensor body ride on the shear joints: about 20 g each stage (chosen).
+constexpr btScalar kShearLinkMass = 0.02f;
 // Exploratory mode: B and C curled out of the way, A straight (shared/reference/hardware.md
 // joint ranges: proximal up to 1.2218 rad, middle up to 1.5708 rad).
 constexpr double kCurledProximal = 1.2;
@@ -152,10 +154,10 @@ void TactileCell::BuildRobot() {
                           ToBt(0, 0, g.distal_length / 2), true);
     // The dome: its centre on the distal link's inner face, near the tip, free to shear along
     // the finger (z) and across it (y) on two spring joints.
-    robot_->setupPrismatic(ShearAlongLink(f), 0.005f, ToBt(1e-7, 1e-7, 1e-7), DistalLink(f),
+    robot_->setupPrismatic(ShearAlongLink(f), kShearLinkMass, ToBt(1e-6, 1e-6, 1e-6), DistalLink(f),
                            btQuaternion(0, 0, 0, 1), ToBt(0, 0, 1),
                            ToBt(t, 0, g.distal_length / 2 - g.dome_radius), ToBt(0, 0, 0), true);
-    robot_->setupPrismatic(DomeLink(f), 0.005f, ToBt(1e-7, 1e-7, 1e-7), ShearAlongLink(f),
+    robot_->setupPrismatic(DomeLink(f), kShearLinkMass, ToBt(1e-6, 1e-6, 1e-6), ShearAlongLink(f),
                            btQuaternion(0, 0, 0, 1), ToBt(0, 1, 0), ToBt(0, 0, 0), ToBt(0, 0, 0),
                            true);
   }
@@ -358,7 +360,8 @@ void TactileCell::ApplyShearSprings() {
   const auto c = static_cast<btScalar>(config_.dome.shear_damping);
   for (Finger f : kFingers) {
     for (int link : {ShearAlongLink(f), DomeLink(f)}) {
-      // Explicit spring-damper: stable while dt sqrt(k / m) < 2 (0.63 at 2000 N/m, 5 g, 1 ms).
+      // Explicit spring-damper: stable while dt sqrt(k / m) and c dt / m stay well below 2
+      // (0.32 and 0.6 at 2000 N/m, 12 N s/m, 20 g, 1 ms).
       robot_->addJointTorque(link, -k * robot_->getJointPos(link) - c * robot_->getJointVel(link));
     }
   }

@@ -58,7 +58,7 @@ struct DomeContact {
   /// shear the closing left (chosen: silicone of this size shears several times more easily
   /// than it compresses... here about as stiff, to keep the spring stable at 1 ms).
   double shear_stiffness = 2000.0;
-  double shear_damping = 3.0;
+  double shear_damping = 12.0;  // about critical for the 20 g stages
 };
 
 struct TactileCellConfig {
