@@ -177,9 +177,10 @@ Env& Service::FindEnv(Session& session, std::uint64_t handle, std::string_view f
   return *it->second;
 }
 
-void Service::Reset(Session& session, const v1::ResetRequest& req, v1::ResetResponse* out) {
-  Env& env = FindEnv(session, req.handle(), "reset.handle");
-  const Value options = wire::FromProtoDict(req.options(), "reset.options");
+void Service::Reset(Session& session, const v1::ResetRequest& req, v1::ResetResponse* out,
+                    const std::string& field) {
+  Env& env = FindEnv(session, req.handle(), field + ".handle");
+  const Value options = wire::FromProtoDict(req.options(), field + ".options");
   ToProto(env.Reset(OptionalSeed(req.has_seed(), req.seed()), options), out);
 }
 
@@ -205,7 +206,9 @@ void Service::BatchReset(Session& session, const v1::BatchResetRequest& req,
   auto one = [&](std::size_t i) {
     const auto k = static_cast<int>(i);
     v1::BatchResetItem* item = out->mutable_items(k);
-    Guarded(item->mutable_status(), [&] { Reset(session, req.resets(k), item->mutable_result()); });
+    Guarded(item->mutable_status(), [&] {
+      Reset(session, req.resets(k), item->mutable_result(), "batch_reset.resets[" + std::to_string(k) + "]");
+    });
   };
   if (pool_) {
     pool_->ParallelFor(static_cast<std::size_t>(n), one);

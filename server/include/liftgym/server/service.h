@@ -54,7 +54,9 @@ class Service {
   void Handshake(Session& session, const v1::HandshakeRequest& req, v1::HandshakeResponse* out);
   void ListEnvs(v1::ListEnvsResponse* out);
   void Make(Session& session, const v1::MakeRequest& req, v1::MakeResponse* out);
-  void Reset(Session& session, const v1::ResetRequest& req, v1::ResetResponse* out);
+  /// field names the request in messages ("reset", "batch_reset.resets[3]").
+  void Reset(Session& session, const v1::ResetRequest& req, v1::ResetResponse* out,
+             const std::string& field = "reset");
   void Step(Session& session, const v1::StepRequest& req, v1::StepResponse* out);
   void BatchReset(Session& session, const v1::BatchResetRequest& req, v1::BatchResetResponse* out);
   void BatchStep(Session& session, const v1::BatchStepRequest& req, v1::BatchStepResponse* out);
