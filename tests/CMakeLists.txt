@@ -36,3 +36,10 @@ liftgym_add_test(discrimination_test SOURCES agents/discrimination_test.cc LIBS 
 add_test(NAME plot_tactile_test
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/agents/test_plot_tactile.py -v)
 set_tests_properties(plot_tactile_test PROPERTIES LABELS agents TIMEOUT 120)
+liftgym_add_test(geometry_test SOURCES agents/geometry_test.cc LIBS liftgym::agents LABEL agents)
+liftgym_add_test(com_search_test SOURCES agents/com_search_test.cc LIBS liftgym::agents LABEL agents)
+liftgym_add_test(tactile_agent_integration_test SOURCES agents/tactile_agent_integration_test.cc
+                 LIBS liftgym::agents LABEL agents TIMEOUT 300)
+target_compile_definitions(tactile_agent_integration_test PRIVATE
+                           LIFTGYM_SERVER_BIN="$<TARGET_FILE:liftgym>")
+add_dependencies(tactile_agent_integration_test liftgym)
