@@ -326,15 +326,20 @@ class TactileProbeEnv final : public Env {
   StepResult Step(const Value& action) override {
     const auto primitive = static_cast<Primitive>(action.At("primitive").integer());
     StepResult r;
+    Value lift_truth;  // what the lift did to the object, reported with the ground truth
     Outcome outcome = Outcome::kDone;
     const double start = scene_.cell().time_s();
     switch (primitive) {
-      case Primitive::kLift: outcome = RunLift(action.At("lift").tensor().ToDoubles(), r.info); break;
+      case Primitive::kLift:
+        outcome = RunLift(action.At("lift").tensor().ToDoubles(), r.info, lift_truth);
+        break;
       case Primitive::kProbe: outcome = RunProbe(action.At("probe").tensor().ToDoubles(), r.info); break;
       case Primitive::kSlide: outcome = RunSlide(action.At("slide").tensor().ToDoubles(), r.info); break;
     }
     r.observation = Observation(outcome);
-    r.info.Set("ground_truth", scene_.GroundTruth());
+    Value truth = scene_.GroundTruth();
+    if (lift_truth.is_dict()) truth.Set("lift", std::move(lift_truth));
+    r.info.Set("ground_truth", std::move(truth));
     r.info.Set("sim_time", Value::Number(scene_.cell().time_s()));
     r.info.Set("primitive_duration_s", Value::Number(scene_.cell().time_s() - start));
     return r;
@@ -435,7 +440,7 @@ class TactileProbeEnv final : public Env {
   }
 
   // Runs the lift and records the sensors over the lift and hold, at the sensor rate.
-  Outcome RunLift(const std::vector<double>& a, Value& info) {
+  Outcome RunLift(const std::vector<double>& a, Value& info, Value& truth) {
     LiftRequest req;
     req.grasp_xy = Eigen::Vector2d(a[0], a[1]);
     req.axis_theta = a[2];
@@ -508,11 +513,10 @@ class TactileProbeEnv final : public Env {
     lift.Set("slip", Value::Of(Tensor::Vector<std::int8_t>(flags)));
     lift.Set("rho_bc", Value::Number(PearsonCorrelation(lifting[1], lifting[2])));
     info.Set("lift", lift);
-    Value truth = Value::Dict();
+    truth = Value::Dict();
     truth.Set("object_rise_m", Value::Number(result.object_rise));
     truth.Set("object_tilt_rad", Value::Number(result.object_tilt));
     truth.Set("reached_height", Value::Flag(result.reached_height));
-    info.Set("lift_truth", truth);
     if (!result.contact) return Outcome::kNoContact;
     return slipped ? Outcome::kSlipped : Outcome::kDone;
   }

@@ -51,7 +51,7 @@ TEST(TactileProbe, LiftAtTheComReturnsSensorStreamsAndHolds) {
   EXPECT_NEAR(fl[last + 1] + fl[last + 2], mg / 2, 0.1 * mg / 4);
   EXPECT_GE(lift.At("rho_bc").number(), 0.9);
   EXPECT_EQ(lift.At("slip").tensor().ToDoubles(), (std::vector<double>{0, 0, 0}));
-  EXPECT_TRUE(r.info.At("lift_truth").At("reached_height").flag());
+  EXPECT_TRUE(r.info.At("ground_truth").At("lift").At("reached_height").flag());
 }
 
 TEST(TactileProbe, TooLightAGraspSlipsAndTheFlagFires) {
@@ -61,7 +61,7 @@ TEST(TactileProbe, TooLightAGraspSlipsAndTheFlagFires) {
   // object 1 has texture '-' (friction 0.5) against the dome's 1.0: N* = m g / (2 * 0.5)
   const double threshold = truth.At("mass").number() * kG / (2 * 0.5);
   const StepResult r = LiftAtCom(*env, truth, 0.6 * threshold);
-  EXPECT_FALSE(r.info.At("lift_truth").At("reached_height").flag());
+  EXPECT_FALSE(r.info.At("ground_truth").At("lift").At("reached_height").flag());
   const auto slip = r.info.At("lift").At("slip").tensor().ToDoubles();
   EXPECT_GT(slip[0] + slip[1] + slip[2], 0.0) << "no slip flag although the bar stayed down";
   EXPECT_EQ(r.observation.At("outcome").integer(), 3);
