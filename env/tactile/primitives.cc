@@ -15,9 +15,9 @@ constexpr int kUnloadRounds = 10;
 constexpr double kUnloadTolerance = 0.05;    // N of weight the fingertips may carry at lift start
 constexpr double kFastPhaseFraction = 0.6;   // of the grasp force, closing at full speed
 constexpr double kSettleStep = 0.02;         // s: a few dome time constants (c / k = 10 ms)
-constexpr int kSettleRounds = 40;
+constexpr int kSettleRounds = 60;
 constexpr double kForceTolerance = 0.03;     // settled within 3% below the grasp force
-constexpr double kMinFineTravel = 2e-5;      // m of vertex travel per fine step
+constexpr double kMinFineTravel = 2e-6;      // m of vertex travel per fine step
 }  // namespace
 
 Eigen::Isometry3d Primitives::PalmDown(const Eigen::Vector2d& xy, double theta, double z) {
@@ -164,11 +164,12 @@ LiftResult Primitives::Lift(const LiftRequest& req) {
     settled = true;
     for (Group& group : groups) {
       const double missing = group.target - force(group);
-      if (missing <= kForceTolerance * group.target) continue;
+      if (std::abs(missing) <= kForceTolerance * group.target) continue;
       settled = false;
-      // Vertex travel for the missing force through the dome alone: never more than needed,
-      // since an object in series only makes the contact softer.
-      const double travel = std::max(missing / stiffness, kMinFineTravel);
+      // Vertex travel for the missing (or excess: the closing impact on a stiff dome
+      // overshoots) force through the dome alone: never more than needed, since an object in
+      // series only makes the contact softer.
+      const double travel = std::copysign(std::max(std::abs(missing) / stiffness, kMinFineTravel), missing);
       command(group, group.angle + travel / g.proximal_length);
     }
   }

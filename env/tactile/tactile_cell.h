@@ -49,8 +49,8 @@ struct GripperGeometry {
 /// setContactStiffnessAndDamping). Chosen, not published: stiffness and damping give a dome that
 /// compresses about 1 mm per 3 N, friction typical of silicone on the objects' surfaces.
 struct DomeContact {
-  double stiffness = 3000.0;  // N/m
-  double damping = 30.0;      // N s/m
+  double stiffness = 20000.0;  // N/m: about 2 mm at the 40 N range
+  double damping = 80.0;      // N s/m
   double friction = 1.0;      // Bullet multiplies it with the object's coefficient
   /// The dome's shear compliance (N/m) and damping: the dome rides on two tangential spring
   /// joints. Bullet's friction is rigid; without this, the split of a resting object's weight

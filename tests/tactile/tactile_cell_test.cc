@@ -161,7 +161,7 @@ TEST(TactileCellStatics, LinearSlipThresholdIsCoulomb) {
       const LiftOutcome strong = LiftBar(bar, 0.0, 1.1 * threshold);
       SCOPED_TRACE("m = " + std::to_string(mass) + " kg, mu = " + std::to_string(mu));
       ASSERT_TRUE(weak.result.contact && strong.result.contact);
-      EXPECT_FALSE(weak.result.reached_height) << "rose " << weak.result.object_rise;
+      EXPECT_FALSE(weak.result.reached_height) << "rose " << weak.result.object_rise << " held N " << weak.result.normal_force[0] << " " << weak.result.normal_force[1] << " " << weak.result.normal_force[2] << " requested " << 0.9 * threshold;
       EXPECT_TRUE(strong.result.reached_height) << "rose " << strong.result.object_rise;
     }
   }
