@@ -22,6 +22,7 @@ from .errors import (
     InvalidArgumentError,
     LiftgymError,
     NoReplyError,
+    NotFoundError,
     ResourceExhaustedError,
     VersionMismatchError,
     error_for_code,
@@ -192,6 +193,27 @@ class Connection:
                 pass  # the queue is full or the socket is gone: the server reaps idle sessions
         finally:
             self._lock.release()
+
+    def release(self, handles: Iterable[int], owns_connection: bool, timeout: float) -> None:
+        """Closes envs for good: a server that is gone, or has already reaped them, is not an
+        error. Closes the connection too when the caller owns it."""
+        try:
+            self.close_handles(handles, min(self.timeout, timeout))
+        except (NotFoundError, NoReplyError, FailedPreconditionError):
+            pass
+        finally:
+            if owns_connection:
+                self.close()
+
+    def release_nowait(self, handles: Iterable[int], owns_connection: bool) -> None:
+        """The finalizer's release: asks for the close without blocking and lets the socket
+        flush briefly; never raises."""
+        try:
+            self.close_handles_nowait(handles)
+            if owns_connection:
+                self.close(linger_ms=100)
+        except Exception:
+            pass
 
     def close(self, linger_ms: int = 0) -> None:
         """Closes the socket; the server then reaps the session's envs once it idles."""

@@ -10,7 +10,7 @@ from . import _wire
 from ._compat import gymnasium
 from ._connection import Connection
 from ._proto import pb
-from .errors import FailedPreconditionError, NoReplyError, NotFoundError
+from .errors import FailedPreconditionError
 from .spec import EnvSpec, spec_from_proto
 
 __all__ = ["LiftgymEnv"]
@@ -202,13 +202,7 @@ class LiftgymEnv(_EnvBase):
         if self._closed:
             return
         self._closed = True
-        try:
-            self._connection.close_handles([self.handle], min(self._connection.timeout, CLOSE_TIMEOUT_S))
-        except (NotFoundError, NoReplyError, FailedPreconditionError):
-            pass
-        finally:
-            if self._owns_connection:
-                self._connection.close()
+        self._connection.release([self.handle], self._owns_connection, CLOSE_TIMEOUT_S)
 
     def __enter__(self) -> "LiftgymEnv":
         return self
@@ -222,12 +216,7 @@ class LiftgymEnv(_EnvBase):
         if getattr(self, "_closed", True):
             return
         self._closed = True
-        try:
-            self._connection.close_handles_nowait([self.handle])
-            if self._owns_connection:
-                self._connection.close(linger_ms=100)
-        except Exception:
-            pass
+        self._connection.release_nowait([self.handle], self._owns_connection)
 
     def __repr__(self) -> str:
         state = "closed" if self._closed else f"handle {self.handle}"

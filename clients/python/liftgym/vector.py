@@ -16,8 +16,6 @@ from .errors import (
     FailedPreconditionError,
     InternalError,
     InvalidArgumentError,
-    NoReplyError,
-    NotFoundError,
 )
 from .spec import spec_from_proto
 
@@ -300,13 +298,7 @@ class LiftgymVectorEnv(_VectorBase):
             return
         self._closed = True
         self.closed = True
-        try:
-            self._connection.close_handles(self.handles, min(self._connection.timeout, CLOSE_TIMEOUT_S))
-        except (NotFoundError, NoReplyError, FailedPreconditionError):
-            pass
-        finally:
-            if self._owns_connection:
-                self._connection.close()
+        self._connection.release(self.handles, self._owns_connection, CLOSE_TIMEOUT_S)
 
     def __enter__(self) -> "LiftgymVectorEnv":
         return self
@@ -319,12 +311,7 @@ class LiftgymVectorEnv(_VectorBase):
         if getattr(self, "_closed", True):
             return
         self._closed = True
-        try:
-            self._connection.close_handles_nowait(self.handles)
-            if self._owns_connection:
-                self._connection.close(linger_ms=100)
-        except Exception:
-            pass
+        self._connection.release_nowait(self.handles, self._owns_connection)
 
     def __repr__(self) -> str:
         return f"LiftgymVectorEnv({self.liftgym_spec.env_id}, num_envs={self.num_envs}) on {self.endpoint}"
