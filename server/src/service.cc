@@ -49,6 +49,28 @@ void ToProto(const StepResult& r, v1::StepResponse* out) {
   wire::ToProtoDict(r.info, out->mutable_info());
 }
 
+// Each env runs on one thread at a time: a handle twice in one batch would race with itself.
+template <class Items>
+void RequireDistinctHandles(const Items& items, const std::string& field) {
+  std::set<std::uint64_t> seen;
+  for (int i = 0; i < items.size(); ++i) {
+    if (!seen.insert(items.Get(i).handle()).second) {
+      Fail(ErrorCode::kInvalidArgument, field + "[" + std::to_string(i) + "].handle = " +
+                                            std::to_string(items.Get(i).handle()) +
+                                            " appears twice in one batch");
+    }
+  }
+}
+
+// Runs one(i) for every batch item, in parallel when there is a pool.
+void ForEachItem(ThreadPool* pool, int n, const std::function<void(int)>& one) {
+  if (pool) {
+    pool->ParallelFor(static_cast<std::size_t>(n), [&](std::size_t i) { one(static_cast<int>(i)); });
+  } else {
+    for (int i = 0; i < n; ++i) one(i);
+  }
+}
+
 }  // namespace
 
 Service::Service(ServiceOptions options, ThreadPool* pool, Logger log)
@@ -184,42 +206,30 @@ void Service::Reset(Session& session, const v1::ResetRequest& req, v1::ResetResp
   ToProto(env.Reset(OptionalSeed(req.has_seed(), req.seed()), options), out);
 }
 
+StepResult Service::StepEnv(Session& session, const v1::StepRequest& req, const std::string& field) {
+  Env& env = FindEnv(session, req.handle(), field + ".handle");
+  if (!req.has_action()) Fail(ErrorCode::kInvalidArgument, field + ".action is missing");
+  return env.Step(wire::FromProto(req.action(), field + ".action"));
+}
+
 void Service::Step(Session& session, const v1::StepRequest& req, v1::StepResponse* out) {
-  Env& env = FindEnv(session, req.handle(), "step.handle");
-  if (!req.has_action()) Fail(ErrorCode::kInvalidArgument, "step.action is missing");
-  const Value action = wire::FromProto(req.action(), "step.action");
-  ToProto(env.Step(action), out);
+  ToProto(StepEnv(session, req, "step"), out);
 }
 
 void Service::BatchReset(Session& session, const v1::BatchResetRequest& req,
                          v1::BatchResetResponse* out) {
-  const int n = req.resets_size();
-  std::set<std::uint64_t> seen;
-  for (int i = 0; i < n; ++i) {
-    out->add_items();
-    if (!seen.insert(req.resets(i).handle()).second) {
-      Fail(ErrorCode::kInvalidArgument, "batch_reset.resets[" + std::to_string(i) + "].handle = " +
-                                            std::to_string(req.resets(i).handle()) +
-                                            " appears twice in one batch");
-    }
-  }
-  auto one = [&](std::size_t i) {
-    const auto k = static_cast<int>(i);
+  RequireDistinctHandles(req.resets(), "batch_reset.resets");
+  for (int i = 0; i < req.resets_size(); ++i) out->add_items();
+  ForEachItem(pool_, req.resets_size(), [&](int k) {
     v1::BatchResetItem* item = out->mutable_items(k);
     Guarded(item->mutable_status(), [&] {
       Reset(session, req.resets(k), item->mutable_result(), "batch_reset.resets[" + std::to_string(k) + "]");
     });
-  };
-  if (pool_) {
-    pool_->ParallelFor(static_cast<std::size_t>(n), one);
-  } else {
-    for (int i = 0; i < n; ++i) one(static_cast<std::size_t>(i));
-  }
+  });
 }
 
 void Service::BatchStep(Session& session, const v1::BatchStepRequest& req,
                         v1::BatchStepResponse* out) {
-  const int n = req.steps_size();
   const bool same_step = req.autoreset() == v1::SAME_STEP;
   if (req.autoreset() != v1::AUTORESET_MODE_UNSPECIFIED && req.autoreset() != v1::DISABLED &&
       !same_step) {
@@ -227,28 +237,15 @@ void Service::BatchStep(Session& session, const v1::BatchStepRequest& req,
          "batch_step.autoreset = " + std::to_string(static_cast<int>(req.autoreset())) +
              " is not a valid AutoresetMode");
   }
-  std::set<std::uint64_t> seen;
-  for (int i = 0; i < n; ++i) {
-    out->add_items();
-    // Each env steps on one thread only: a handle twice in a batch would race with itself.
-    if (!seen.insert(req.steps(i).handle()).second) {
-      Fail(ErrorCode::kInvalidArgument, "batch_step.steps[" + std::to_string(i) + "].handle = " +
-                                            std::to_string(req.steps(i).handle()) +
-                                            " appears twice in one batch");
-    }
-  }
-  auto one = [&](std::size_t i) {
-    const auto k = static_cast<int>(i);
+  RequireDistinctHandles(req.steps(), "batch_step.steps");
+  for (int i = 0; i < req.steps_size(); ++i) out->add_items();
+  ForEachItem(pool_, req.steps_size(), [&](int k) {
     v1::BatchStepItem* item = out->mutable_items(k);
     Guarded(item->mutable_status(), [&] {
       const v1::StepRequest& step = req.steps(k);
-      Env& env = FindEnv(session, step.handle(), "batch_step.steps[" + std::to_string(k) + "].handle");
-      if (!step.has_action()) {
-        Fail(ErrorCode::kInvalidArgument, "batch_step.steps[" + std::to_string(k) + "].action is missing");
-      }
-      StepResult result =
-          env.Step(wire::FromProto(step.action(), "batch_step.steps[" + std::to_string(k) + "].action"));
+      StepResult result = StepEnv(session, step, "batch_step.steps[" + std::to_string(k) + "]");
       if (same_step && (result.terminated || result.truncated)) {
+        Env& env = FindEnv(session, step.handle(), "batch_step.steps[" + std::to_string(k) + "].handle");
         try {
           ResetResult fresh = env.Reset(std::nullopt, Value::Dict());
           Value info = std::move(fresh.info);
@@ -263,12 +260,7 @@ void Service::BatchStep(Session& session, const v1::BatchStepRequest& req,
       }
       ToProto(result, item->mutable_result());
     });
-  };
-  if (pool_) {
-    pool_->ParallelFor(static_cast<std::size_t>(n), one);
-  } else {
-    for (int i = 0; i < n; ++i) one(static_cast<std::size_t>(i));
-  }
+  });
 }
 
 void Service::Close(Session& session, const v1::CloseRequest& req) {

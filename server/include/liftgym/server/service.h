@@ -58,6 +58,8 @@ class Service {
   void Reset(Session& session, const v1::ResetRequest& req, v1::ResetResponse* out,
              const std::string& field = "reset");
   void Step(Session& session, const v1::StepRequest& req, v1::StepResponse* out);
+  /// Finds the env, checks and converts the action, steps; field names the request in messages.
+  StepResult StepEnv(Session& session, const v1::StepRequest& req, const std::string& field);
   void BatchReset(Session& session, const v1::BatchResetRequest& req, v1::BatchResetResponse* out);
   void BatchStep(Session& session, const v1::BatchStepRequest& req, v1::BatchStepResponse* out);
   void Close(Session& session, const v1::CloseRequest& req);
