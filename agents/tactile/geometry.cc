@@ -311,6 +311,18 @@ ExplorationLog ExploreCuboid(Env& env, const WorkspacePrior& prior, const Explor
       return log;
     }
   }
+  // The long probe is fast: a cell that stops it a control cycle or two late (a real robot's
+  // 8 ms) presses the dome in by speed x latency and may nudge the object. Its contact only
+  // locates the face; a short, slow probe measures it where the object now is.
+  if (cfg.remeasure_long_probe) {
+    const Touch again = ex.Probe({c1.point.x, c1.point.y + cfg.standoff, zp}, minus_y, 2 * cfg.standoff,
+                                 cfg.probe_speed);
+    if (again.outcome == 0) {
+      c1 = again;
+    } else {
+      note("side A: the slow probe after the long one found nothing; keeping the long probe's contact");
+    }
+  }
   const double x_second = c1.point.x + cfg.probe_spacing;
   const double dy = cfg.probe_spacing * tan_max + cfg.standoff;
   const Touch c2 = ex.Probe({x_second, c1.point.y + dy, zp}, minus_y, 2 * dy, cfg.probe_speed);

@@ -99,6 +99,8 @@ struct ExplorationConfig {
   double probe_height = 0.02;        ///< z of the side probes' vertex (m): low on the faces
   double long_probe_speed = 0.04;    ///< m/s for the first probe, which crosses the whole range
   double probe_speed = 0.02;         ///< m/s for the short probes
+  /// Probe the long probe's contact again, slowly: the long probe may have nudged the object.
+  bool remeasure_long_probe = true;
   double slide_speed = 0.04;         ///< m/s
   double probe_spacing = 0.08;       ///< m between the two probe lines along world x
   double standoff = 0.015;           ///< m outside an expected face where short probes start

@@ -58,8 +58,14 @@ class CellHardware {
   virtual Eigen::Isometry3d SensorFrame(Finger finger) const = 0;
   /// Force (N, world frame) on the dome from what it touches, during the last cycle.
   virtual Eigen::Vector3d DomeForceWorld(Finger finger) const = 0;
-  /// The fingertip sensor's reading in its sensor frame (pressing gives a positive z).
+  /// The fingertip sensor's reading in its sensor frame (pressing gives a positive z), over the
+  /// last cycle: a sensor sampling faster than the cycle reports the mean of its samples.
   virtual Eigen::Vector3d DomeForceSensor(Finger finger) const = 0;
+  /// The sensor's largest reading (by norm) during the last cycle, sensor frame. A guarded
+  /// motion stops on it: a dome nudging a light object may read in single samples of a 1 kHz
+  /// stream that a cycle's mean or its last sample miss. The simulation's cycle is one physics
+  /// step, whose one reading this is.
+  virtual Eigen::Vector3d DomeForceSensorPeak(Finger finger) const { return DomeForceSensor(finger); }
 
   /// Advances one control cycle (simulation: one physics step; hardware: waits for the next
   /// state package and sends the commands).

@@ -33,6 +33,7 @@ ExplorationSample SampleNow(const CellHardware& cell, const Eigen::Vector3d& ori
   s.vertex = cell.SensorFrame(Finger::kA).translation();
   s.travel = (s.vertex - origin).dot(direction);
   s.force = cell.DomeForceSensor(Finger::kA);
+  s.peak_force = cell.DomeForceSensorPeak(Finger::kA);
   return s;
 }
 
@@ -140,7 +141,7 @@ ProbeResult Probe(CellHardware& cell, Primitives& primitives, const ProbeRequest
     const ExplorationSample sample = SampleNow(cell, origin, direction);
     result.samples.push_back(sample);
     result.travel = sample.travel;
-    if (sample.force.norm() > req.contact_threshold) {
+    if (sample.peak_force.norm() > req.contact_threshold) {
       result.contact = true;
       result.contact_vertex = sample.vertex;
       break;
@@ -157,7 +158,7 @@ ProbeResult Probe(CellHardware& cell, Primitives& primitives, const ProbeRequest
     result.contact_point = result.contact_vertex;
     const auto& s = result.samples;
     for (std::size_t m = s.size() - 1; m >= 1; --m) {
-      if (s[m - 1].force.norm() < kUntouched) {
+      if (s[m - 1].peak_force.norm() < kUntouched) {
         result.contact_point = s[m - 1].vertex;
         break;
       }
@@ -200,7 +201,12 @@ SlideResult Slide(CellHardware& cell, Primitives& primitives, const SlideRequest
   ExplorationSample sample = SampleNow(cell, origin, along);
   const int press_steps = static_cast<int>(std::lround(req.press_timeout_s / dt));
   for (int i = 0; i < press_steps && sample.force.norm() < req.normal_force; ++i) {
-    offset = std::min(offset + req.max_press_speed * dt, req.max_press_offset);
+    // The pressing law itself, not a fixed speed: a cell that reads its force a few
+    // milliseconds late (a real robot's control cycle) sinks the dome by speed x latency past
+    // the target before it sees it, and the proportional rate is smallest where that matters.
+    const double rate = std::clamp(req.press_gain * (req.normal_force - sample.force.norm()), 0.0,
+                                   req.max_press_speed);
+    offset = std::min(offset + rate * dt, req.max_press_offset);
     if (!command(0.0)) {
       result.reachable = false;
       result.failure = "pressing pose out of the arm's reach";

@@ -31,6 +31,8 @@ struct ExplorationSample {
   Eigen::Vector3d vertex = Eigen::Vector3d::Zero();  ///< world position of finger A's vertex
   /// Finger A's sensor reading (DomeForceSensor, N): z is the normal (pressing) force.
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  /// Its largest reading during the cycle (DomeForceSensorPeak): what a probe stops on.
+  Eigen::Vector3d peak_force = Eigen::Vector3d::Zero();
 };
 
 /// Puts the gripper in exploratory mode and runs the cell (through `primitives`, so its step
@@ -117,7 +119,8 @@ struct SlideRequest {
   double max_press_speed = 0.002;   ///< m/s, bound of the pressing rate
   double max_press_offset = 0.002;  ///< m, bound of the pressing depth from the start
   double separate_threshold = 0.05;  ///< N: separated once |f_A| falls below it (underline f_eps)
-  double press_timeout_s = 1.0;      ///< for reaching normal_force before sliding
+  /// s for reaching normal_force before sliding: the pressing law closes a 0.4 mm gap in 1 s.
+  double press_timeout_s = 2.0;
 };
 
 struct SlideResult {

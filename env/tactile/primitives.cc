@@ -181,15 +181,21 @@ LiftResult Primitives::Lift(const LiftRequest& req) {
     settled = true;
     for (Group& group : groups) {
       const double missing = group.target - force(group);
-      // A gripper that moves in counts cannot get closer than half a count's force through the
-      // dome: accept that rather than hunting around the target.
-      const double count_force = 0.5 * stiffness * cell_.FingerAngleResolution() * g.proximal_length;
-      if (std::abs(missing) <= std::max(kForceTolerance * group.target, count_force)) continue;
+      const double tolerance = kForceTolerance * group.target;
+      // A gripper that moves in position counts (a real one: a count swings the tip about
+      // 0.4 mm, several newtons through a dome) cannot land on the target: it settles at or
+      // above it, as the paper raises a grasp by closing further, within one count's force.
+      // The simulation's continuous joints settle within the tolerance either side.
+      const double count_travel = cell_.FingerAngleResolution() * g.proximal_length;
+      const double count_force = stiffness * count_travel;
+      if (missing <= tolerance && -missing <= std::max(tolerance, count_force)) continue;
       settled = false;
       // Vertex travel for the missing (or excess: the closing impact on a stiff dome
       // overshoots) force through the dome alone: never more than needed, since an object in
-      // series only makes the contact softer.
-      const double travel = std::copysign(std::max(std::abs(missing) / stiffness, kMinFineTravel), missing);
+      // series only makes the contact softer; at least one count. Backing off by the excess
+      // leaves at least the target, the dome alone being the stiffest path.
+      const double travel = std::copysign(
+          std::max({std::abs(missing) / stiffness, kMinFineTravel, count_travel}), missing);
       command(group, group.angle + travel / g.proximal_length);
     }
   }

@@ -112,6 +112,7 @@ class HardwareCell::Impl {
   void Disconnect();
   void Recover(const std::string& operator_name);
   void Hold(const std::string& reason);
+  void ZeroSensors(const std::string& reason);
   void SetSpeedScale(double scale);
   void Step();
   void SetArmJointTargets(const JointVector& q);
@@ -150,6 +151,12 @@ class HardwareCell::Impl {
   std::optional<RobotiqStatus> gripper_status_;
   std::array<Eigen::Vector3d, 3> readings_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
                                            Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, 3> peaks_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                        Eigen::Vector3d::Zero()};
+  std::array<std::vector<tactile::OptoForceSample>, 3> cycle_samples_;
+  std::array<double, 3> last_sample_time_{};
+  Clock::time_point last_sensor_refresh_{};
+  std::uint64_t sensor_cycle_ = 0;
   double t0_ = 0.0;
 
  private:
@@ -178,6 +185,9 @@ class HardwareCell::Impl {
   // packages; false on timeout.
   bool WaitForScript(std::chrono::milliseconds timeout);
   void StartSensors(bool bias);
+  // Zeroes one running DAQ: the bias command, then waits until the stream is zeroed and
+  // discards what came before.
+  void BiasSensor(Finger finger);
   void RestartSensor(Finger finger);
 
   SafetyFilter filter_;
@@ -437,11 +447,46 @@ void HardwareCell::Impl::RefreshSensorsAndGripper() {
   if (gripper_worker_) {
     if (auto s = gripper_worker_->status()) gripper_status_ = s;
   }
+  // The DAQs stream faster than the control cycle: take every sample. The cycle's reading is the
+  // mean of the samples that arrived within it (the impulse over the cycle, as the simulation's
+  // contact force is over its step); samples older than one period (the cell stood idle between
+  // steps) go to the stream only.
+  const auto now = Clock::now();
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(config_.period_s()));
+  const auto window_start = std::max(last_sensor_refresh_, now - period);
+  last_sensor_refresh_ = now;
+  ++sensor_cycle_;
+  const double t_now = robot_.timestamp - t0_;
   for (Finger f : tactile::kFingers) {
-    const auto& sensor = sensors_[Index(f)];
+    const std::size_t k = Index(f);
+    const auto& sensor = sensors_[k];
+    cycle_samples_[k].clear();
     if (!sensor) continue;
-    if (const auto r = sensor->Latest()) {
-      readings_[Index(f)] = Eigen::Vector3d(r->force_n[0], r->force_n[1], r->force_n[2]);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Vector3d peak = Eigen::Vector3d::Zero();
+    int in_cycle = 0;
+    for (const optoforce::OptoForceReading& r : sensor->Drain()) {
+      const Eigen::Vector3d force(r.force_n[0], r.force_n[1], r.force_n[2]);
+      // Stamped on the controller's clock by arrival time; never before the previous sample.
+      const double age = std::chrono::duration<double>(now - r.received_at).count();
+      last_sample_time_[k] = std::max(last_sample_time_[k], t_now - age);
+      tactile::OptoForceSample s;
+      s.time = last_sample_time_[k];
+      s.counter = r.counter;
+      s.force = force;
+      cycle_samples_[k].push_back(s);
+      if (r.received_at >= window_start) {
+        sum += force;
+        if (force.norm() > peak.norm()) peak = force;
+        ++in_cycle;
+      }
+    }
+    if (in_cycle > 0) {
+      readings_[k] = sum / in_cycle;
+      peaks_[k] = peak;
+    } else if (const auto r = sensor->Latest()) {
+      readings_[k] = peaks_[k] = Eigen::Vector3d(r->force_n[0], r->force_n[1], r->force_n[2]);
     }
   }
 }
@@ -510,12 +555,7 @@ void HardwareCell::Impl::StartSensors(bool bias) {
     const auto& e = o.sensors[Index(f)];
     try {
       sensor->WaitForNextSample(o.start_timeout);
-      if (bias) {
-        // The DAQ zeroes on the next sample it takes; two samples later the stream is zeroed.
-        sensor->Bias();
-        const auto first = sensor->WaitForNextSample(o.start_timeout);
-        sensor->WaitForSample(first.counter, o.start_timeout);
-      }
+      if (bias) BiasSensor(f);
     } catch (const Error& err) {
       Fail(ErrorCode::kUnavailable,
            "the " + FingerLabel(f) + " fingertip sensor (OptoForce DAQ at " + e.host + ":" +
@@ -523,6 +563,37 @@ void HardwareCell::Impl::StartSensors(bool bias) {
                err.what() + ". Check its address, cable and power");
     }
   }
+}
+
+void HardwareCell::Impl::BiasSensor(Finger f) {
+  auto& sensor = sensors_[Index(f)];
+  const auto timeout = config_.optoforce.start_timeout;
+  // The DAQ zeroes on the next sample it takes; two samples later the stream is zeroed.
+  sensor->Bias();
+  const auto first = sensor->WaitForNextSample(timeout);
+  sensor->WaitForSample(first.counter, timeout);
+  sensor->Drain();  // the samples before the zeroing belong to no cycle
+}
+
+void HardwareCell::Impl::ZeroSensors(const std::string& reason) {
+  RequireConnected("zero the fingertip sensors");
+  {
+    std::lock_guard lock(mu_);
+    latch_.ThrowIfLatched("zero the fingertip sensors");
+  }
+  for (Finger f : tactile::kFingers) {
+    try {
+      BiasSensor(f);
+    } catch (const Error& err) {
+      const auto& e = config_.optoforce.sensors[Index(f)];
+      Fail(ErrorCode::kUnavailable, "the " + FingerLabel(f) + " fingertip sensor (OptoForce DAQ at " +
+                                        e.host + ":" + std::to_string(e.port) +
+                                        ") did not zero: " + err.what());
+    }
+  }
+  RefreshSensorsAndGripper();
+  std::lock_guard lock(mu_);
+  Log(SafetyEventType::kNote, "sensors", "fingertip sensors zeroed: " + reason, {}, {}, -1, client_id_);
 }
 
 void HardwareCell::Impl::RestartSensor(Finger f) {
@@ -568,6 +639,7 @@ void HardwareCell::Impl::Connect() {
     }
     RefreshSnapshot(rtde_->WaitForState(0, config_.robot.script_start_timeout));
     t0_ = robot_.timestamp;
+    last_sample_time_ = {};
     {
       std::lock_guard lock(mu_);
       reference_ = requested_ = robot_.q;
@@ -1033,6 +1105,7 @@ std::string HardwareCell::client_id() const { return impl_->client_id(); }
 std::optional<SafetyFault> HardwareCell::fault() const { return impl_->fault(); }
 void HardwareCell::Recover(const std::string& operator_name) { impl_->Recover(operator_name); }
 void HardwareCell::Hold(const std::string& reason) { impl_->Hold(reason); }
+void HardwareCell::ZeroSensors(const std::string& reason) { impl_->ZeroSensors(reason); }
 void HardwareCell::SetSpeedScale(double scale) { impl_->SetSpeedScale(scale); }
 HardwareCellStatus HardwareCell::status() const { return impl_->status(); }
 const CellConfig& HardwareCell::cell_config() const { return impl_->config_; }
@@ -1069,6 +1142,13 @@ Eigen::Vector3d HardwareCell::DomeForceWorld(Finger finger) const {
 }
 Eigen::Vector3d HardwareCell::DomeForceSensor(Finger finger) const {
   return impl_->readings_[Index(finger)];
+}
+Eigen::Vector3d HardwareCell::DomeForceSensorPeak(Finger finger) const {
+  return impl_->peaks_[Index(finger)];
+}
+std::uint64_t HardwareCell::sensor_cycle() const { return impl_->sensor_cycle_; }
+const std::vector<tactile::OptoForceSample>& HardwareCell::LastCycleSamples(Finger finger) const {
+  return impl_->cycle_samples_[Index(finger)];
 }
 void HardwareCell::Step() { impl_->Step(); }
 double HardwareCell::time_s() const { return impl_->robot_.timestamp - impl_->t0_; }

@@ -76,6 +76,8 @@ void HardwareStation::Reset(std::optional<std::uint64_t> /*seed*/, const Value& 
   }
   confirmed_object_ = request;
   for (auto& s : samples_) s.clear();
+  counters_ = {};
+  latest_ = {};
 }
 
 void HardwareStation::MoveHome() {
@@ -93,18 +95,22 @@ void HardwareStation::MoveHome() {
   }
   primitives_.Wait(0.2);
   cell_.Hold("at home");
+  // Fingers open in the air at home: the episode's zero, as the simulation's DAQs take it.
+  cell_.ZeroSensors("reset, at home with the fingers open");
 }
 
 void HardwareStation::RecordSample() {
-  ++counter_;
+  // Every DAQ sample of the cycle (1 kHz against the arm's 125 Hz), each once: the observer
+  // runs after each Step, which takes the cycle's samples from the streams.
+  if (cell_.sensor_cycle() == recorded_cycle_) return;
+  recorded_cycle_ = cell_.sensor_cycle();
   for (tactile::Finger f : tactile::kFingers) {
-    tactile::OptoForceSample s;
-    s.time = cell_.time_s();
-    s.counter = counter_;
-    s.force = cell_.DomeForceSensor(f);
     const auto k = static_cast<std::size_t>(f);
-    samples_[k].push_back(s);
-    latest_[k] = s;
+    for (tactile::OptoForceSample s : cell_.LastCycleSamples(f)) {
+      s.counter = ++counters_[k];  // samples since the episode began, the first being 1
+      samples_[k].push_back(s);
+      latest_[k] = s;
+    }
   }
 }
 

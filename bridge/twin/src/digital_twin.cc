@@ -318,6 +318,7 @@ class DigitalTwin::Impl {
   rtde::RtdeRobotInputs inputs_;
   bool servoing_ = false;
   JointVector servo_target_ = JointVector::Zero();
+  JointVector servo_speed_ = JointVector::Zero();  // rad/s toward servo_target_ this cycle
   std::int32_t acted_sequence_ = 0;
 
   // Gripper.
@@ -585,6 +586,11 @@ void DigitalTwin::Impl::ScriptCycleLocked() {
         return;
       }
     }
+    // servoj(q, t = one controller cycle): the controller moves to q at a constant rate that
+    // gets there as the next cycle begins (no faster than the joints' published speeds), not
+    // in a jump; its lookahead smoothing is not modelled.
+    const double servo_time = steps_per_cycle_ * dt_;
+    for (int i = 0; i < 6; ++i) servo_speed_[i] = std::abs(q[i] - q_cmd_[i]) / servo_time;
     servo_target_ = q;
     servoing_ = true;
     script_state_ = ur::ScriptState::kServoing;
@@ -599,8 +605,8 @@ void DigitalTwin::Impl::UpdateArmLocked(double dt) {
   const bool servo = program_ == rtde::ProgramState::kPlaying && servoing_ && ProgramMayRunLocked();
   for (int i = 0; i < 6; ++i) {
     if (servo) {
-      // servoj toward the latched target, no joint faster than its published speed.
-      const double max_step = qd_limit_[i] * dt;
+      // servoj toward the latched target at the cycle's rate.
+      const double max_step = std::min(qd_limit_[i], servo_speed_[i]) * dt;
       const double step = std::clamp(servo_target_[i] - q_cmd_[i], -max_step, max_step);
       q_cmd_[i] += step;
       qd_cmd_[i] = step / dt;

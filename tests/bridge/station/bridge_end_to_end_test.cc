@@ -3,23 +3,17 @@
 // UDP protocol to the digital twin's emulators, finds the same lambda_x as against the simulator
 // directly, within the bisection's resolution (L / 2^6).
 //
-// NOT MET YET, so the test is disabled (run it with --gtest_also_run_disabled_tests): the whole
-// path runs (operator wait on reset, probes, slides, lifts through the devices, no safety fault),
-// but the exploration's first probe on side A does not stop at the face: in the twin, finger A's
-// dome meets it at 13.3 s simulated (vertex where the bridge computes it, to 0.2 mm) and pushes
-// with 1.6 N, yet the probe runs its whole travel and shoves object01 66 mm away, so the bridge's
-// reading of finger A stayed below the 0.3 N contact threshold. A lone probe against the same
-// twin (the same cell config) reads its contact and stops. Ruled out: joint speed limits, B and
-// C uncurled during the gripper's mode change (now waited for), the DAQ filter, the kinematics.
-// Next: log HardwareCell::DomeForceSensor(A) and the finger A DAQ client's counters during the
-// agent's probe. The finger A DAQ emulator kept streaming at 1 kHz throughout (its counters), so
-// the stream is not stalled; a bias taken while touching, or readings_ not refreshed on the
-// server's thread, are the suspects left.
+// What it took (each from a failing run of this test): the bridge reads the DAQs' whole 1 kHz
+// streams, the mean per control cycle and the peak for guarded stops (a dome nudging the light
+// object reads in single samples a per-cycle reading misses); the twin's servoj moves at the
+// cycle's rate instead of jumping; the slide presses by its proportional law (a fixed-speed
+// press overshoots by speed x one cycle's latency); the agent re-measures the fast first probe's
+// contact slowly; and a grasp on a gripper that moves in position counts settles at or above its
+// force (one count is several newtons through a dome: a grasp that settled at 2.6 N for a 5 N
+// target read rho_BC = 0.96 at the centre, 36 mm off the CoM, where the simulation reads -0.7).
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
-#include <thread>
 #include <cstdio>
 
 #include "liftgym/bridge/cell/hardware_cell.h"
@@ -60,7 +54,7 @@ cell::CellConfig ConfigFor(const twin::DigitalTwin& twin, const std::string& log
   return c;
 }
 
-TEST(BridgeEndToEnd, DISABLED_TheAgentFindsTheSameLambdaThroughTheBridgeAsInSimulation) {
+TEST(BridgeEndToEnd, TheAgentFindsTheSameLambdaThroughTheBridgeAsInSimulation) {
   // The simulator directly (in-process), bisection, object 1.
   agents::TrialSpec sim;
   sim.endpoint = "local";
@@ -101,43 +95,15 @@ TEST(BridgeEndToEnd, DISABLED_TheAgentFindsTheSameLambdaThroughTheBridgeAsInSimu
   std::printf("twin before: object %.4f %.4f theta %.4f, palm %.3f %.3f %.3f\n", before.object_position.x(),
               before.object_position.y(), before.object_theta, before.palm_pose.translation().x(),
               before.palm_pose.translation().y(), before.palm_pose.translation().z());
-  std::atomic<bool> monitor_stop{false};
-  std::thread monitor([&] {
-    bool reported = false;
-    double next_print = 0;
-    while (!monitor_stop) {
-      const twin::TwinTruth t = twin.Truth();
-      const double moved = (t.object_position - before.object_position).head<2>().norm();
-      if (t.sim_time_s >= next_print && t.sim_time_s < 30) {
-        next_print = t.sim_time_s + 1.0;
-        const auto daq = twin.optoforce_emulator(tactile::Finger::kA).stats();
-        std::printf("  sim %.1f s: object %.4f %.4f (moved %.1f mm), palm %.3f %.3f %.3f, dome A %.2f N; DAQ A streaming %d counter %llu sent %llu\n",
-                    t.sim_time_s, t.object_position.x(), t.object_position.y(), moved * 1e3, t.palm_pose.translation().x(),
-                    t.palm_pose.translation().y(), t.palm_pose.translation().z(), t.dome_force_sensor[0].norm(),
-                    twin.optoforce_emulator(tactile::Finger::kA).streaming(),
-                    static_cast<unsigned long long>(twin.optoforce_emulator(tactile::Finger::kA).sample_counter()),
-                    static_cast<unsigned long long>(daq.datagrams_sent));
-      }
-      if (!reported && moved > 0.002) {
-        reported = true;
-        std::printf("object moved %.1f mm at sim %.2f s: palm %.3f %.3f %.3f, fingers %.2f %.2f %.2f, forces A %.2f B %.2f C %.2f\n",
-                    moved * 1e3, t.sim_time_s, t.palm_pose.translation().x(), t.palm_pose.translation().y(),
-                    t.palm_pose.translation().z(), t.finger_angles[0], t.finger_angles[1], t.finger_angles[2],
-                    t.dome_force_sensor[0].norm(), t.dome_force_sensor[1].norm(), t.dome_force_sensor[2].norm());
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-  });
   agents::TrialSpec real = sim;
   real.endpoint = server.endpoint();
   real.operator_wait = std::chrono::seconds(30);
   const agents::TrialResult bridged = agents::RunTrial(real);
-  monitor_stop = true;
-  monitor.join();
   {
     const twin::TwinTruth after = twin.Truth();
-    std::printf("twin after: object %.4f %.4f theta %.4f\n", after.object_position.x(), after.object_position.y(),
-                after.object_theta);
+    std::printf("twin after: object %.4f %.4f theta %.4f (moved %.1f mm)\n", after.object_position.x(),
+                after.object_position.y(), after.object_theta,
+                (after.object_position - before.object_position).head<2>().norm() * 1e3);
   }
   ASSERT_TRUE(bridged.error.empty()) << bridged.error;
   ASSERT_EQ(bridged.runs.size(), 1u);

@@ -43,11 +43,13 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "liftgym/bridge/cell/cell_config.h"
 #include "liftgym/bridge/cell/gripper_kinematics.h"
 #include "liftgym/bridge/cell/safety.h"
 #include "tactile/cell_hardware.h"
+#include "tactile/optoforce_sensor.h"
 #include "tactile/robotiq_gripper_model.h"
 #include "tactile/tactile_cell.h"
 
@@ -114,6 +116,10 @@ class HardwareCell final : public tactile::CellHardware {
   void Recover(const std::string& operator_name);
   /// Stops servoing: the arm holds until the next SetArmJointTargets(). Logged with the reason.
   void Hold(const std::string& reason);
+  /// Zeroes (biases) the three fingertip sensors, which must touch nothing: the episode's
+  /// zero, as the simulated DAQs are zeroed at reset. kAborted while a fault is latched;
+  /// kUnavailable naming the sensor whose stream does not come back. Logged with the reason.
+  void ZeroSensors(const std::string& reason);
   /// An extra factor in (0, 1] on the joint speed limits (e.g. slow hardware resets). Logged.
   void SetSpeedScale(double scale);
 
@@ -143,7 +149,16 @@ class HardwareCell final : public tactile::CellHardware {
   double PinchAngleForGap(tactile::Finger finger, double half_gap) const override;
   Eigen::Isometry3d SensorFrame(tactile::Finger finger) const override;
   Eigen::Vector3d DomeForceWorld(tactile::Finger finger) const override;
+  /// The mean of the DAQ samples received during the last cycle (the newest sample if none).
   Eigen::Vector3d DomeForceSensor(tactile::Finger finger) const override;
+  /// The largest of those samples by norm.
+  Eigen::Vector3d DomeForceSensorPeak(tactile::Finger finger) const override;
+  /// Every DAQ sample the last Step() (or Connect/Recover) took from the stream, in counter
+  /// order: the full-rate stream, stamped in time_s() from when each datagram arrived. counter
+  /// is the DAQ's sample counter; counts are not transmitted (zero).
+  const std::vector<tactile::OptoForceSample>& LastCycleSamples(tactile::Finger finger) const;
+  /// Counts the takes from the streams: LastCycleSamples changes when it does.
+  std::uint64_t sensor_cycle() const;
   void Step() override;
   double time_s() const override;
 

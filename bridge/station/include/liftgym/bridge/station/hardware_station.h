@@ -62,7 +62,8 @@ class HardwareStation final : public tactile::TactileStation {
   std::function<void()> on_close_;
   tactile::Primitives primitives_;
   std::string confirmed_object_;
-  std::uint64_t counter_ = 0;
+  std::uint64_t recorded_cycle_ = 0;
+  std::array<std::uint64_t, 3> counters_{};
   std::array<std::vector<tactile::OptoForceSample>, 3> samples_;
   std::array<std::optional<tactile::OptoForceSample>, 3> latest_;
 };
