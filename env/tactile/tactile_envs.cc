@@ -484,14 +484,27 @@ class TactileProbeEnv final : public Env {
     // a slip must shed more than 4% of the load per 10 ms to count.
     LinearSlipConfig slip_config;
     slip_config.relative_drop_rate_per_s = 4.0;
+    // The timeline is finger A's samples in the lift window, strictly increasing in time; B and C
+    // are read at each of those instants (their latest sample then). The simulated DAQs sample
+    // together, so this is their own stream; three real DAQs each keep their own clock and
+    // may drop different packets.
+    for (const OptoForceSample& s : samples[0]) {
+      if (s.time < t0 - 1e-9 || s.time > t1 + 1e-9) continue;
+      if (!times.empty() && s.time <= times.back()) continue;
+      times.push_back(s.time);
+    }
     for (std::size_t k = 0; k < 3; ++k) {
-      for (const OptoForceSample& s : samples[k]) {
-        if (s.time < t0 - 1e-9 || s.time > t1 + 1e-9) continue;
-        if (k == 0) times.push_back(s.time);
-        const ContactForceDecomposition d = DecomposeContactForce(s.force, rotation[k]);
+      const std::vector<OptoForceSample>& stream = samples[k];
+      std::size_t next = 0;  // first sample after the current instant
+      for (const double t : times) {
+        while (next < stream.size() && stream[next].time <= t + 1e-9) ++next;
+        const Eigen::Vector3d force = next > 0 ? stream[next - 1].force
+                                    : stream.empty() ? Eigen::Vector3d::Zero()
+                                                     : stream.front().force;
+        const ContactForceDecomposition d = DecomposeContactForce(force, rotation[k]);
         lifting[k].push_back(d.lifting);
         normal[k].push_back(d.normal);
-        for (int j = 0; j < 3; ++j) raw[k].push_back(static_cast<float>(s.force[j]));
+        for (int j = 0; j < 3; ++j) raw[k].push_back(static_cast<float>(force[j]));
       }
     }
     // Linear slip on a contact: its lifting force falls (the rule on each contact) while the

@@ -154,7 +154,18 @@ class HardwareCell::Impl {
   std::array<Eigen::Vector3d, 3> peaks_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
                                         Eigen::Vector3d::Zero()};
   std::array<std::vector<tactile::OptoForceSample>, 3> cycle_samples_;
-  std::array<double, 3> last_sample_time_{};
+  // Each DAQ's samples are stamped from its counter at its rate, not by arrival: datagrams
+  // arrive in bursts (a descheduled receive thread), which would make force rates meaningless.
+  struct StreamClock {
+    bool anchored = false;
+    std::uint32_t counter0 = 0;
+    double t0 = 0.0;     // time_s() of sample counter0
+    double last = -1e9;  // the last stamp given
+  };
+  std::array<StreamClock, 3> stream_clocks_{};
+  // The time_s() stamp of a sample that arrived at `arrival` (time_s() clock), strictly after
+  // the stream's previous one.
+  double StampSample(Finger finger, std::uint32_t counter, double arrival);
   Clock::time_point last_sensor_refresh_{};
   std::uint64_t sensor_cycle_ = 0;
   double t0_ = 0.0;
@@ -443,6 +454,31 @@ RobotiqCommand HardwareCell::Impl::DesiredGripperCommandLocked() const {
 
 void HardwareCell::Impl::RefreshSnapshot(const rtde::RtdeState& state) { robot_ = Decode(state); }
 
+double HardwareCell::Impl::StampSample(Finger finger, std::uint32_t counter, double arrival) {
+  StreamClock& c = stream_clocks_[Index(finger)];
+  const double period = 1.0 / config_.optoforce.rate_hz;
+  // Sample counters only grow while a stream runs; one that went back is a restarted stream.
+  const bool restarted = c.anchored && static_cast<std::int32_t>(counter - c.counter0) < 0;
+  double t = c.t0 + static_cast<double>(static_cast<std::uint32_t>(counter - c.counter0)) * period;
+  // A stamp far behind the arrival: the DAQ's clock runs slow against the robot's, or samples
+  // were lost in a long gap; start again from the arrival.
+  constexpr double kMaxLag = 0.05;  // s
+  if (!c.anchored || restarted || arrival - t > kMaxLag) {
+    c.anchored = true;
+    c.counter0 = counter;
+    c.t0 = arrival;
+    t = arrival;
+  } else if (t > arrival) {
+    // A sample cannot be taken after it arrived: the path is faster now than when the clock
+    // was anchored (or the DAQ's clock runs fast). Move the anchor back.
+    c.t0 -= t - arrival;
+    t = arrival;
+  }
+  t = std::max(t, c.last + 1e-6);
+  c.last = t;
+  return t;
+}
+
 void HardwareCell::Impl::RefreshSensorsAndGripper() {
   if (gripper_worker_) {
     if (auto s = gripper_worker_->status()) gripper_status_ = s;
@@ -468,11 +504,9 @@ void HardwareCell::Impl::RefreshSensorsAndGripper() {
     int in_cycle = 0;
     for (const optoforce::OptoForceReading& r : sensor->Drain()) {
       const Eigen::Vector3d force(r.force_n[0], r.force_n[1], r.force_n[2]);
-      // Stamped on the controller's clock by arrival time; never before the previous sample.
       const double age = std::chrono::duration<double>(now - r.received_at).count();
-      last_sample_time_[k] = std::max(last_sample_time_[k], t_now - age);
       tactile::OptoForceSample s;
-      s.time = last_sample_time_[k];
+      s.time = StampSample(f, r.counter, t_now - age);
       s.counter = r.counter;
       s.force = force;
       cycle_samples_[k].push_back(s);
@@ -601,6 +635,7 @@ void HardwareCell::Impl::RestartSensor(Finger f) {
   sensor->Stop();
   sensor->Start();
   sensor->WaitForNextSample(config_.optoforce.start_timeout);
+  stream_clocks_[Index(f)].anchored = false;
 }
 
 void HardwareCell::Impl::Connect() {
@@ -639,7 +674,7 @@ void HardwareCell::Impl::Connect() {
     }
     RefreshSnapshot(rtde_->WaitForState(0, config_.robot.script_start_timeout));
     t0_ = robot_.timestamp;
-    last_sample_time_ = {};
+    stream_clocks_ = {};
     {
       std::lock_guard lock(mu_);
       reference_ = requested_ = robot_.q;
