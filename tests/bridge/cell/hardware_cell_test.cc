@@ -216,6 +216,59 @@ TEST_F(HardwareCellTest, ForcesFollowTheSensorsWithTheSimulationsSigns) {
   }
 }
 
+TEST_F(HardwareCellTest, StepsTakeTheWholeSensorStreamStampedAtTheDaqsRate) {
+  CellConfig config = rig_.Config();
+  config.optoforce.rate_hz = 1000;  // the DAQ's fastest: eight samples per 125 Hz cycle
+  Connect(config);
+  rig_.daq(0).set_raw({0.0, 0.0, 1.5});
+  ASSERT_TRUE(StepUntil([&] { return std::abs(cell_->DomeForceSensor(Finger::kA).z() - 1.5) < 1e-4; }));
+  std::vector<tactile::OptoForceSample> stream;
+  const double t_begin = cell_->time_s();
+  for (int i = 0; i < 60; ++i) {
+    cell_->Step();
+    const auto& cycle = cell_->LastCycleSamples(Finger::kA);
+    stream.insert(stream.end(), cycle.begin(), cycle.end());
+    // The cycle's reading is the mean of its samples (all 1.5 N here) and the peak their largest.
+    EXPECT_NEAR(cell_->DomeForceSensor(Finger::kA).z(), 1.5, 1e-4);
+    EXPECT_NEAR(cell_->DomeForceSensorPeak(Finger::kA).z(), 1.5, 1e-4);
+  }
+  const double elapsed = cell_->time_s() - t_begin;
+  ASSERT_GT(elapsed, 0.2);
+  // Every sample of the stream, not one per cycle: loopback loses none, so the DAQ counters run
+  // on by one and the count matches 1 kHz over the time stepped (a few may still be in flight).
+  ASSERT_GE(stream.size(), static_cast<std::size_t>(0.8 * elapsed * 1000));
+  EXPECT_LE(stream.size(), static_cast<std::size_t>(1.1 * elapsed * 1000) + 10);
+  std::size_t evenly_spaced = 0;
+  for (std::size_t i = 1; i < stream.size(); ++i) {
+    EXPECT_EQ(stream[i].counter, stream[i - 1].counter + 1) << "sample " << i;
+    ASSERT_GT(stream[i].time, stream[i - 1].time) << "sample " << i << ": stamps strictly increase";
+    // Stamped from the counter: 1 ms apart, whenever the datagrams arrived.
+    if (std::abs(stream[i].time - stream[i - 1].time - 1e-3) < 1e-9) ++evenly_spaced;
+    EXPECT_NEAR(stream[i].force.z(), 1.5, 1e-4);
+  }
+  EXPECT_GE(evenly_spaced, 9 * (stream.size() - 1) / 10) << "of " << stream.size() - 1 << " gaps";
+  // No stamp lies in the future of the cell's clock.
+  EXPECT_LE(stream.back().time, cell_->time_s() + 1e-9);
+}
+
+TEST_F(HardwareCellTest, ZeroSensorsBiasesEveryDaqAndLogsWhy) {
+  Connect();
+  const int before = rig_.daq(1).biases();
+  for (std::size_t i = 0; i < 3; ++i) rig_.daq(i).set_raw({0.1, 0.0, 0.7});
+  ASSERT_TRUE(StepUntil([&] { return std::abs(cell_->DomeForceSensor(Finger::kB).z() - 0.7) < 1e-4; }));
+  cell_->ZeroSensors("test reset");
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(rig_.daq(i).biases(), before + 1) << "DAQ " << i;
+  // The reading right after is already zeroed: nothing from before the bias is averaged in.
+  for (Finger f : tactile::kFingers) EXPECT_LT(cell_->DomeForceSensor(f).norm(), 1e-4) << FingerName(f);
+  cell_->Step();
+  for (Finger f : tactile::kFingers) EXPECT_LT(cell_->DomeForceSensor(f).norm(), 1e-4) << FingerName(f);
+  const auto events = Events();
+  EXPECT_TRUE(std::any_of(events.begin(), events.end(), [](const SafetyEvent& e) {
+    return e.type == SafetyEventType::kNote && e.subject == "sensors" &&
+           e.message.find("test reset") != std::string::npos;
+  }));
+}
+
 TEST_F(HardwareCellTest, RefusedArmCommandsAreLoggedAndTheArmStays) {
   Connect();
   const JointVector home = HomePose();
