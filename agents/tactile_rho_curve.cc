@@ -231,7 +231,7 @@ PositionResult LiftAt(const CurveSetup& setup, double position, std::size_t inde
   // Start with the palm pointing down 0.3 m above the grasp point, B-C line along the axis.
   JointVector home;
   home << 0, -1.2, 1.6, -1.97, -1.57, 0;
-  const IkSeededResult start = cell.kinematics().SolveIkClosestToSeed(
+  const IkSeededResult start = cell.SolvePalmIk(
       Primitives::PalmDown(grasp_xy, setup.axis_theta, 0.3), home);
   if (!start.ok()) {
     out.failure = "no IK solution above the grasp point";

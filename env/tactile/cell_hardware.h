@@ -37,6 +37,11 @@ class CellHardware {
   virtual void SetArmJointTargets(const JointVector& q) = 0;
   /// The palm frame (flange) in the world, as measured now.
   virtual Eigen::Isometry3d PalmPose() const = 0;
+  /// Joint positions that put the palm at `palm_world` (world frame), on the IK branch closest
+  /// to `seed`. kinematics() works in the robot's base frame; this maps through
+  /// config().robot_base, so a cell whose base is not the world origin (a real table's height)
+  /// moves where the world pose says.
+  IkSeededResult SolvePalmIk(const Eigen::Isometry3d& palm_world, const JointVector& seed) const;
 
   // --- gripper ---
   /// Proximal joint target (rad, 0 = straight down, positive closes) for one finger, and the

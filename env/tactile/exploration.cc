@@ -46,7 +46,7 @@ bool StepVertexTowards(CellHardware& cell, Primitives& primitives,
                        const Eigen::Isometry3d& palm_from_sensor, const Eigen::Vector3d& vertex,
                        const Eigen::Vector3d& facing, JointVector& seed) {
   const IkSeededResult ik =
-      cell.kinematics().SolveIkClosestToSeed(PalmPoseForVertex(palm_from_sensor, vertex, facing), seed);
+      cell.SolvePalmIk(PalmPoseForVertex(palm_from_sensor, vertex, facing), seed);
   if (!ik.ok()) return false;
   seed = *ik.q;
   cell.SetArmJointTargets(seed);

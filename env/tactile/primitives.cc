@@ -74,7 +74,7 @@ bool Primitives::MovePalmLinear(const Eigen::Isometry3d& target, double speed) {
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.linear() = q0.slerp(s, q1).toRotationMatrix();
     pose.translation() = start.translation() + s * (target.translation() - start.translation());
-    const IkSeededResult ik = cell_.kinematics().SolveIkClosestToSeed(pose, seed);
+    const IkSeededResult ik = cell_.SolvePalmIk(pose, seed);
     if (!ik.ok()) return false;
     seed = *ik.q;
     path.push_back(seed);

@@ -64,6 +64,11 @@ Eigen::Vector3d FingerBasePosition(Finger f, const GripperGeometry& g) {
 
 }  // namespace
 
+IkSeededResult CellHardware::SolvePalmIk(const Eigen::Isometry3d& palm_world,
+                                         const JointVector& seed) const {
+  return kinematics().SolveIkClosestToSeed(config().robot_base.inverse() * palm_world, seed);
+}
+
 const char* FingerName(Finger finger) {
   switch (finger) {
     case Finger::kA: return "A";

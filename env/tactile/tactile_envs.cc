@@ -150,7 +150,7 @@ class SimStation final : public TactileStation {
     // Home: palm down above the object's nominal place, fingers open, at rest.
     JointVector seed_q;
     seed_q << 0, -1.2, 1.6, -1.97, -1.57, 0;
-    const auto home = cell_->kinematics().SolveIkClosestToSeed(
+    const auto home = cell_->SolvePalmIk(
         Primitives::PalmDown(Eigen::Vector2d(0.75, 0.0), 0.0, kHomeHeight), seed_q);
     if (!home.ok()) Fail(ErrorCode::kInternal, "home pose unreachable: " + home.reason);
     for (Finger f : kFingers) cell_->SetFingerTarget(f, cell_->PinchAngleForGap(f, 0.04), 15.0);
@@ -632,7 +632,7 @@ class TactileCellEnv final : public Env {
       target.linear() = Eigen::AngleAxisd(ang.norm() * kCellControlPeriod, ang.normalized()) *
                         palm_target_.linear();
     }
-    const auto ik = cell.kinematics().SolveIkClosestToSeed(target, cell.ArmJointPositions());
+    const auto ik = cell.SolvePalmIk(target, cell.ArmJointPositions());
     if (ik.ok()) {
       palm_target_ = target;
       // Interpolate the joint targets across the control period, at most the joint speeds.

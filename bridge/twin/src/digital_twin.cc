@@ -385,7 +385,7 @@ DigitalTwin::Impl::Impl(DigitalTwinOptions options)
 
   JointVector seed_q;
   seed_q << 0, -1.2, 1.6, -1.97, -1.57, 0;
-  const auto home = kin.SolveIkClosestToSeed(
+  const auto home = cell_->SolvePalmIk(
       tactile::Primitives::PalmDown(Eigen::Vector2d(kHomeX, kHomeY), 0.0, kHomeHeight), seed_q);
   if (!home.ok()) Fail(ErrorCode::kInternal, "the twin's home pose is unreachable: " + home.reason);
   // Fingers open, the gripper powered but not activated (basic mode, as after power-on).

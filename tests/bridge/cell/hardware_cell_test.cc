@@ -351,6 +351,27 @@ TEST_F(HardwareCellTest, TheMotionPrimitivesRunOnItUnchanged) {
   EXPECT_FALSE(cell_->fault());
 }
 
+TEST_F(HardwareCellTest, ThePrimitivesMoveInTheWorldWhenTheRobotBaseIsNotItsOrigin) {
+  // A base 3 cm below the table top, shifted and turned 5 degrees: the primitives plan world
+  // poses, the kinematics work in the base frame.
+  CellConfig config = rig_.Config();
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+  base.translate(Eigen::Vector3d(0.02, -0.01, -0.03));
+  base.rotate(Eigen::AngleAxisd(5.0 * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()));
+  config.calibration.robot_base = base;
+  config.calibration.table_height_m = 0.03;
+  Connect(config);
+  EXPECT_TRUE(cell_->PalmPose().isApprox(base * cell_->kinematics().FlangePose(cell_->ArmJointPositions()), 1e-9));
+  tactile::Primitives primitives(*cell_);
+  const Eigen::Isometry3d target = tactile::Primitives::PalmDown(Eigen::Vector2d(0.78, 0.05), 0.2, 0.30);
+  ASSERT_TRUE(primitives.MovePalmLinear(target, 0.1));
+  primitives.Wait(0.1);
+  EXPECT_LT((cell_->PalmPose().translation() - target.translation()).norm(), 1e-6)
+      << cell_->PalmPose().translation().transpose();
+  EXPECT_TRUE(cell_->PalmPose().linear().isApprox(target.linear(), 1e-6));
+  EXPECT_FALSE(cell_->fault());
+}
+
 TEST_F(HardwareCellTest, ConnectFailsCleanlyWhenADeviceIsMissing) {
   CellConfig config = rig_.Config();
   config.gripper.port = 1;  // nothing listens there
