@@ -22,16 +22,20 @@ function(liftgym_add_library name alias)
   liftgym_set_warnings(${name})
 endfunction()
 
-# liftgym_add_test(<name> SOURCES ... [LIBS ...] [LABEL layer] [TIMEOUT s])
-# One GoogleTest executable per unit; each TEST becomes its own ctest entry.
+# liftgym_add_test(<name> SOURCES ... [LIBS ...] [LABEL layer] [TIMEOUT s] [COST c])
+# One GoogleTest executable per unit; each TEST becomes its own ctest entry. COST makes ctest -j
+# start a long unit first.
 function(liftgym_add_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT;LABEL" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT;LABEL;COST" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   liftgym_set_warnings(${name})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()
+  if(NOT ARG_COST)
+    set(ARG_COST 0)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
-                       PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABEL}")
+                       PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABEL}" COST ${ARG_COST})
 endfunction()

@@ -26,14 +26,16 @@ namespace {
 
 // Where the object may lie (world frame, table top z = 0): its centre within these ranges and
 // its main axis at theta (against world +x) within +-kYawRange. The reset seed draws the pose.
-constexpr double kObjectXMin = 0.70, kObjectXMax = 0.80;
-constexpr double kObjectYMin = -0.08, kObjectYMax = 0.08;
-constexpr double kYawRange = 0.35;
+using layout::kObjectXMin;
+using layout::kObjectXMax;
+using layout::kObjectYMin;
+using layout::kObjectYMax;
+using layout::kYawRange;
 // The workspace cuboid the palm and the probes move in.
 constexpr double kWorkXMin = 0.40, kWorkXMax = 1.10;
 constexpr double kWorkYMin = -0.50, kWorkYMax = 0.50;
 constexpr double kWorkZMin = 0.0, kWorkZMax = 0.45;
-constexpr double kHomeHeight = 0.35;  // palm height above the table at reset
+using layout::kHomeHeight;
 constexpr double kPi = std::numbers::pi;
 
 const char kProbeDescription[] =
@@ -151,7 +153,7 @@ class SimStation final : public TactileStation {
     JointVector seed_q;
     seed_q << 0, -1.2, 1.6, -1.97, -1.57, 0;
     const auto home = cell_->SolvePalmIk(
-        Primitives::PalmDown(Eigen::Vector2d(0.75, 0.0), 0.0, kHomeHeight), seed_q);
+        Primitives::PalmDown(Eigen::Vector2d(layout::kHomeX, layout::kHomeY), 0.0, kHomeHeight), seed_q);
     if (!home.ok()) Fail(ErrorCode::kInternal, "home pose unreachable: " + home.reason);
     for (Finger f : kFingers) cell_->SetFingerTarget(f, cell_->PinchAngleForGap(f, 0.04), 15.0);
     cell_->SetArmJointsNow(*home.q);

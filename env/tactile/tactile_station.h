@@ -22,6 +22,17 @@
 
 namespace liftgym::tactile {
 
+/// The tactile cell's layout as its envs publish it (world frame, table top z = 0), one place
+/// for the simulation, the digital twin and the hardware station: where the object's centre may
+/// lie and how far its main axis may turn from world +x, and the palm's home at reset.
+namespace layout {
+inline constexpr double kObjectXMin = 0.70, kObjectXMax = 0.80;  // m
+inline constexpr double kObjectYMin = -0.08, kObjectYMax = 0.08;  // m
+inline constexpr double kYawRange = 0.35;                         // rad, either way
+inline constexpr double kHomeX = 0.75, kHomeY = 0.0;              // m, palm above the range
+inline constexpr double kHomeHeight = 0.35;                       // m, palm above the table
+}  // namespace layout
+
 class TactileStation {
  public:
   virtual ~TactileStation() = default;

@@ -39,7 +39,10 @@ std::string PlacementRequest(const Value& options) {
     }
     what += " at x " + Fixed(xs[0], 3) + " m, y " + Fixed(xs[1], 3) + " m, theta " + Fixed(xs[2], 3) + " rad";
   } else {
-    what += " on the table (centre within x 0.70..0.80 m, y -0.08..0.08 m, main axis within 0.35 rad of x)";
+    namespace l = tactile::layout;
+    what += " on the table (centre within x " + Fixed(l::kObjectXMin, 2) + ".." + Fixed(l::kObjectXMax, 2) +
+            " m, y " + Fixed(l::kObjectYMin, 2) + ".." + Fixed(l::kObjectYMax, 2) + " m, main axis within " +
+            Fixed(l::kYawRange, 2) + " rad of x)";
   }
   return "place " + what + " and confirm";
 }

@@ -18,6 +18,7 @@
 #include "liftgym/env/rng.h"
 #include "tactile/object_body.h"
 #include "tactile/primitives.h"
+#include "tactile/tactile_station.h"
 
 namespace liftgym::bridge::twin {
 
@@ -41,7 +42,9 @@ constexpr const char* kProgramName = "liftgym_control.urp";
 
 // The arm's home at start-up: palm down above the middle of the placement range, as the
 // simulated env's reset puts it (tactile_envs.cc): 0.35 m above the table at (0.75, 0).
-constexpr double kHomeX = 0.75, kHomeY = 0.0, kHomeHeight = 0.35;
+using tactile::layout::kHomeHeight;
+using tactile::layout::kHomeX;
+using tactile::layout::kHomeY;
 
 // Finger stall detection (chosen): a finger counts as stopped when its proximal angle moved
 // less than kStallAngle over the last kStallWindow physics steps; a stopped finger whose

@@ -2,7 +2,7 @@ liftgym_add_test(operator_desk_test SOURCES operator_desk_test.cc LIBS liftgym::
 # The tactile agent through the bridge and the digital twin's emulators (issue 5's acceptance).
 liftgym_add_test(bridge_end_to_end_test SOURCES bridge_end_to_end_test.cc
                  LIBS liftgym::bridge_station liftgym::bridge_twin liftgym::agents liftgym::server
-                 LABEL bridge TIMEOUT 600)
+                 LABEL bridge TIMEOUT 600 COST 10000)  # about 2 min, the twin in real time: start it first
 target_include_directories(bridge_end_to_end_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
 # liftgym_twin and liftgym_bridge as processes with the operator console and the Python client.

@@ -27,7 +27,8 @@ namespace liftgym::bridge::station {
 
 struct StationOptions {
   /// Palm home above the table (world, m), the same as the simulation's.
-  double home_x = 0.75, home_y = 0.0, home_height = 0.35;
+  double home_x = tactile::layout::kHomeX, home_y = tactile::layout::kHomeY,
+         home_height = tactile::layout::kHomeHeight;
   /// Palm speed (m/s) and joint-speed scale of the reset move.
   double reset_palm_speed = 0.05;
   double reset_speed_scale = 0.25;

@@ -68,6 +68,7 @@
 #include "tactile/optoforce_sensor.h"
 #include "tactile/robotiq_gripper_model.h"
 #include "tactile/tactile_cell.h"
+#include "tactile/tactile_station.h"
 
 namespace liftgym::bridge::twin {
 
@@ -82,9 +83,9 @@ struct ObjectPlacement {
 /// The range the twin draws object poses from when none is given (the simulated env's: centre
 /// x 0.70..0.80 m, y -0.08..0.08 m, theta -0.35..0.35 rad), and which PlaceObject accepts.
 struct PlacementRange {
-  double x_min = 0.70, x_max = 0.80;
-  double y_min = -0.08, y_max = 0.08;
-  double theta_max = 0.35;
+  double x_min = tactile::layout::kObjectXMin, x_max = tactile::layout::kObjectXMax;
+  double y_min = tactile::layout::kObjectYMin, y_max = tactile::layout::kObjectYMax;
+  double theta_max = tactile::layout::kYawRange;
 };
 
 struct DigitalTwinOptions {
