@@ -1,7 +1,6 @@
 // liftgym: the command-line entry point. `liftgym serve` runs the env server; `liftgym list`
 // prints the registered env ids.
 
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -9,15 +8,10 @@
 #include <string_view>
 
 #include "liftgym/env/registry.h"
+#include "liftgym/server/run_until_signal.h"
 #include "liftgym/server/server.h"
 
 namespace {
-
-liftgym::server::Server* g_server = nullptr;
-
-void OnSignal(int) {
-  if (g_server) g_server->Stop();
-}
 
 void PrintEnvs(std::FILE* out) {
   for (const auto* reg : liftgym::Registry::Builtin().List()) {
@@ -111,18 +105,9 @@ int Serve(int argc, char** argv) {
     return 2;
   }
   try {
-    if (!curve_secret.empty()) options.curve = liftgym::server::LoadCurveOptions(curve_secret, curve_allow);
+    liftgym::server::ApplyCurveFlags(curve_secret, curve_allow, options);
     liftgym::server::Server server(options);
-    g_server = &server;
-    struct sigaction action {};
-    action.sa_handler = OnSignal;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, nullptr);
-    sigaction(SIGTERM, &action, nullptr);
-    std::printf("listening on %s\n", server.endpoint().c_str());
-    std::fflush(stdout);
-    server.Run();
-    g_server = nullptr;
+    liftgym::server::RunUntilSignal(server);
   } catch (const liftgym::Error& e) {
     std::fprintf(stderr, "liftgym: %s\n", e.what());
     return 1;

@@ -9,7 +9,6 @@
 // The operator's console is stdin: one command per line, answered on stdout.
 
 #include <poll.h>
-#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -22,6 +21,7 @@
 
 #include "liftgym/bridge/cell/hardware_cell.h"
 #include "liftgym/bridge/station/hardware_station.h"
+#include "liftgym/server/run_until_signal.h"
 #include "liftgym/server/server.h"
 
 namespace {
@@ -29,13 +29,8 @@ namespace {
 using liftgym::bridge::cell::HardwareCell;
 using liftgym::bridge::station::OperatorDesk;
 
-liftgym::server::Server* g_server = nullptr;
+// Set by SIGINT or SIGTERM (RunUntilSignal): the console stops reading.
 std::atomic<bool> g_stop{false};
-
-void OnSignal(int) {
-  g_stop = true;
-  if (g_server) g_server->Stop();
-}
 
 void Usage(FILE* out) {
   std::fprintf(out,
@@ -155,23 +150,20 @@ int main(int argc, char** argv) {
     liftgym::Registry registry;
     liftgym::bridge::station::RegisterHardwareTactileEnvs(registry, cell, desk);
     options.remote_requires_curve = true;
-    if (!curve_secret.empty()) options.curve = liftgym::server::LoadCurveOptions(curve_secret, curve_allow);
+    liftgym::server::ApplyCurveFlags(curve_secret, curve_allow, options);
     options.service.registry = &registry;
     options.service.backend = "hardware";
     options.service.max_envs_per_session = 1;
     liftgym::server::Server server(options);
-    g_server = &server;
-    struct sigaction action {};
-    action.sa_handler = OnSignal;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, nullptr);
-    sigaction(SIGTERM, &action, nullptr);
     std::thread console([&] { Console(cell, desk); });
-    std::printf("listening on %s\n", server.endpoint().c_str());
-    std::fflush(stdout);
-    server.Run();
+    try {
+      liftgym::server::RunUntilSignal(server, &g_stop);
+    } catch (...) {
+      g_stop = true;
+      console.join();
+      throw;
+    }
     g_stop = true;
-    g_server = nullptr;
     console.join();
     cell.Disconnect();
   } catch (const std::exception& e) {

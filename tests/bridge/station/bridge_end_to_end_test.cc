@@ -15,6 +15,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <string>
 
 #include "liftgym/bridge/cell/hardware_cell.h"
 #include "liftgym/bridge/station/hardware_station.h"
@@ -25,7 +27,15 @@
 namespace liftgym::bridge {
 namespace {
 
-constexpr std::uint64_t kSeed = 3;
+// Seed 3 in CI; LIFTGYM_E2E_SEED and LIFTGYM_E2E_OBJECT run other cases by hand.
+std::uint64_t Seed() {
+  const char* s = std::getenv("LIFTGYM_E2E_SEED");
+  return s ? std::strtoull(s, nullptr, 10) : 3;
+}
+std::string Object() {
+  const char* o = std::getenv("LIFTGYM_E2E_OBJECT");
+  return o ? o : "object01";
+}
 
 cell::CellConfig ConfigFor(const twin::DigitalTwin& twin, const std::string& log_path) {
   cell::CellConfig c = cell::LoadCellConfig(LIFTGYM_CELL_EXAMPLE_CONFIG);
@@ -58,8 +68,8 @@ TEST(BridgeEndToEnd, TheAgentFindsTheSameLambdaThroughTheBridgeAsInSimulation) {
   // The simulator directly (in-process), bisection, object 1.
   agents::TrialSpec sim;
   sim.endpoint = "local";
-  sim.object = "object01";
-  sim.seed = kSeed;
+  sim.object = Object();
+  sim.seed = Seed();
   sim.strategies = {agents::Strategy::kBisection};
   const agents::TrialResult direct = agents::RunTrial(sim);
   ASSERT_TRUE(direct.error.empty()) << direct.error;
@@ -67,8 +77,8 @@ TEST(BridgeEndToEnd, TheAgentFindsTheSameLambdaThroughTheBridgeAsInSimulation) {
 
   // The same object on the twin, through the device protocols and the bridge.
   twin::DigitalTwinOptions twin_options;
-  twin_options.object = "object01";
-  twin_options.seed = kSeed;
+  twin_options.object = Object();
+  twin_options.seed = Seed();
   // 100 ms of simulated time without an input package trips the robot-side watchdog; the twin
   // runs in real time so that the bridge has the real robot's margins on a loaded machine.
   twin_options.time_scale = 1.0;
