@@ -18,7 +18,6 @@
 #include "liftgym/env/rng.h"
 #include "tactile/object_body.h"
 #include "tactile/primitives.h"
-#include "tactile/tactile_station.h"
 
 namespace liftgym::bridge::twin {
 
