@@ -150,8 +150,13 @@ std::vector<TrialResult> RunAll(const std::vector<TrialSpec>& specs, int jobs) {
       std::string line = specs[i].object + " seed " + std::to_string(specs[i].seed);
       for (const StrategyRun& r : results[i].runs) {
         char buf[128];
-        std::snprintf(buf, sizeof buf, "  %s lambda %.3f err %.1f mm lifts %d", StrategyName(r.strategy),
-                      r.search.lambda_x, r.com_error * 1e3, r.search.LiftCount());
+        if (results[i].truth.available) {
+          std::snprintf(buf, sizeof buf, "  %s lambda %.3f err %.1f mm lifts %d", StrategyName(r.strategy),
+                        r.search.lambda_x, r.com_error * 1e3, r.search.LiftCount());
+        } else {
+          std::snprintf(buf, sizeof buf, "  %s lambda %.3f lifts %d", StrategyName(r.strategy), r.search.lambda_x,
+                        r.search.LiftCount());
+        }
         line += buf;
       }
       if (!results[i].error.empty()) line += "  ERROR " + results[i].error;
@@ -220,14 +225,24 @@ void PrintTrials(const std::vector<TrialResult>& results) {
                                       static_cast<unsigned long long>(t.seed), t.error.c_str());
     for (const StrategyRun& r : t.runs) {
       const CuboidEstimate& g = r.exploration.estimate;
-      std::printf("%s seed %llu %-9s: size %.1f x %.1f x %.1f mm (true %.0f x %.0f x %.0f), theta %+.4f (true %+.4f)\n",
-                  t.object.c_str(), static_cast<unsigned long long>(t.seed), StrategyName(r.strategy), g.length * 1e3,
-                  g.width * 1e3, g.height * 1e3, t.truth.length * 1e3, t.truth.width * 1e3, t.truth.height * 1e3,
-                  g.theta, t.truth.theta);
-      std::printf("    lambda_x %.3f (true %.3f), CoM error %.1f mm (bound L/64 = %.2f mm: %s), lifts %d, stop: %s%s\n",
-                  r.search.lambda_x, t.truth.lambda_x, r.com_error * 1e3, r.error_bound * 1e3,
-                  r.within_bound ? "within" : "OUTSIDE", r.search.LiftCount(), r.search.stop_reason.c_str(),
-                  r.search.torque_condition_met ? "" : " (torque condition never met)");
+      if (t.truth.available) {
+        std::printf("%s seed %llu %-9s: size %.1f x %.1f x %.1f mm (true %.0f x %.0f x %.0f), theta %+.4f (true %+.4f)\n",
+                    t.object.c_str(), static_cast<unsigned long long>(t.seed), StrategyName(r.strategy), g.length * 1e3,
+                    g.width * 1e3, g.height * 1e3, t.truth.length * 1e3, t.truth.width * 1e3, t.truth.height * 1e3,
+                    g.theta, t.truth.theta);
+        std::printf("    lambda_x %.3f (true %.3f), CoM error %.1f mm (bound L/64 = %.2f mm: %s), lifts %d, stop: %s%s\n",
+                    r.search.lambda_x, t.truth.lambda_x, r.com_error * 1e3, r.error_bound * 1e3,
+                    r.within_bound ? "within" : "OUTSIDE", r.search.LiftCount(), r.search.stop_reason.c_str(),
+                    r.search.torque_condition_met ? "" : " (torque condition never met)");
+      } else {
+        // A hardware backend knows no truth: print what was measured, score nothing.
+        std::printf("%s seed %llu %-9s: size %.1f x %.1f x %.1f mm, theta %+.4f (the backend reports no truth)\n",
+                    t.object.c_str(), static_cast<unsigned long long>(t.seed), StrategyName(r.strategy), g.length * 1e3,
+                    g.width * 1e3, g.height * 1e3, g.theta);
+        std::printf("    lambda_x %.3f, CoM %+.1f mm from the centre along the axis, lifts %d, stop: %s%s\n",
+                    r.search.lambda_x, r.search.com_position * 1e3, r.search.LiftCount(), r.search.stop_reason.c_str(),
+                    r.search.torque_condition_met ? "" : " (torque condition never met)");
+      }
       if (r.search.relocations > 0) std::printf("    re-located the object %d time(s) after a lift touched nothing\n", r.search.relocations);
       std::printf("    path:");
       for (const LiftRecord& l : r.search.lifts) {
