@@ -127,6 +127,27 @@ TEST(TwinArm, ServoFollowsTheRegistersWithinThePublishedSpeedLimits) {
   }));
 }
 
+TEST(TwinArm, ServojSpreadsAStepOverTheCycle) {
+  // servoj(q, t = 8 ms): a step smaller than the speed limit allows in a cycle is spread over
+  // the cycle at a constant rate, not taken at full speed in the first millisecond.
+  DigitalTwin twin(TestOptions());
+  ArmDriver arm(twin.ports().rtde);
+  RtdeState s;
+  ASSERT_TRUE(arm.WaitForState([](const RtdeState& x) { return ScriptIs(x, kHolding); }, &s));
+  const Vector6d q0 = s.Get<Vector6d>("target_q");  // where the controller holds the joints
+  Joints goal{};
+  for (std::size_t i = 0; i < 6; ++i) goal[i] = q0[i];
+  const double step = 0.2 * kDeg;  // a fifth of what joint 0 may move in 8 ms
+  goal[0] += step;
+  arm.Servo(goal);
+  ASSERT_TRUE(arm.WaitForState(
+      [&](const RtdeState& x) { return std::abs(x.Get<Vector6d>("target_q")[0] - goal[0]) < 1e-9; }, &s));
+  // The package that shows the target reached was published at the end of the cycle that moved
+  // there: the joint still moves at step / 8 ms (the old jump read 0 here).
+  EXPECT_NEAR(s.Get<Vector6d>("target_qd")[0], step / 0.008, 0.01 * step / 0.008);
+  for (std::size_t i = 1; i < 6; ++i) EXPECT_NEAR(s.Get<Vector6d>("target_qd")[i], 0.0, 1e-12) << "joint " << i;
+}
+
 TEST(TwinArm, ESeriesPublishesEveryTwoMilliseconds) {
   DigitalTwinOptions o = TestOptions();
   o.e_series = true;
