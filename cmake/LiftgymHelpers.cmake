@@ -22,11 +22,12 @@ function(liftgym_add_library name alias)
   liftgym_set_warnings(${name})
 endfunction()
 
-# liftgym_add_test(<name> SOURCES ... [LIBS ...] [LABEL layer] [TIMEOUT s] [COST c])
+# liftgym_add_test(<name> SOURCES ... [LIBS ...] [LABEL layer] [TIMEOUT s] [COST c] [SERIAL])
 # One GoogleTest executable per unit; each TEST becomes its own ctest entry. COST makes ctest -j
-# start a long unit first.
+# start a long unit first; SERIAL runs its tests alone (a real-time twin must not share the
+# cores with CPU-bound tests).
 function(liftgym_add_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT;LABEL;COST" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "TIMEOUT;LABEL;COST" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   liftgym_set_warnings(${name})
@@ -36,6 +37,11 @@ function(liftgym_add_test name)
   if(NOT ARG_COST)
     set(ARG_COST 0)
   endif()
+  set(serial FALSE)
+  if(ARG_SERIAL)
+    set(serial TRUE)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
-                       PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABEL}" COST ${ARG_COST})
+                       PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABEL}" COST ${ARG_COST}
+                                  RUN_SERIAL ${serial})
 endfunction()

@@ -225,11 +225,14 @@ SlideResult Slide(CellHardware& cell, Primitives& primitives, const SlideRequest
 
   // The vertex of the pose before the latest sample: the pose that sample's force came from.
   Eigen::Vector3d previous_vertex = sample.vertex;
-  // Separation must last a few steps: the dome rides on shear springs, and the start of a
-  // slide can make it ring through a brief dip in contact force.
+  // Separation must last a few steps and separate_travel of sliding: the dome rides on shear
+  // springs, and the start of a slide can make it ring through a brief dip in contact force; on
+  // a real cell a late control cycle can lift the dome off for tens of milliseconds, which the
+  // pressing law makes up within millimetres. Past a real edge nothing comes back.
   constexpr int kSeparateSteps = 5;
   int below = 0;
   Eigen::Vector3d first_below_vertex = sample.vertex;
+  double first_below_travel = 0.0;
   const double step = req.speed * dt;
   const int steps = static_cast<int>(std::ceil(req.max_travel / step));
   for (int i = 1; i <= steps; ++i) {
@@ -247,8 +250,11 @@ SlideResult Slide(CellHardware& cell, Primitives& primitives, const SlideRequest
     result.samples.push_back(sample);
     result.travel = sample.travel;
     if (sample.force.norm() < req.separate_threshold) {
-      if (below++ == 0) first_below_vertex = vertex_before;
-      if (below >= kSeparateSteps) {
+      if (below++ == 0) {
+        first_below_vertex = vertex_before;
+        first_below_travel = sample.travel;
+      }
+      if (below >= kSeparateSteps && sample.travel - first_below_travel >= req.separate_travel) {
         result.separated = true;
         previous_vertex = first_below_vertex;
         break;
@@ -257,6 +263,11 @@ SlideResult Slide(CellHardware& cell, Primitives& primitives, const SlideRequest
       below = 0;
       previous_vertex = vertex_before;
     }
+  }
+  if (!result.separated && result.reachable && below >= kSeparateSteps) {
+    // Off the face at the end of the travel, with less than separate_travel to confirm it.
+    result.separated = true;
+    previous_vertex = first_below_vertex;
   }
   StopArm(cell);
   // No correction for the dome's radius. Past a sharp edge a quasi-static sphere would keep

@@ -119,6 +119,9 @@ struct SlideRequest {
   double max_press_speed = 0.002;   ///< m/s, bound of the pressing rate
   double max_press_offset = 0.002;  ///< m, bound of the pressing depth from the start
   double separate_threshold = 0.05;  ///< N: separated once |f_A| falls below it (underline f_eps)
+  /// m slid with |f_A| below the threshold before the slide calls it separated (the separate
+  /// point stays where the force fell): a dip that the pressing law recovers is not an edge.
+  double separate_travel = 0.005;
   /// s for reaching normal_force before sliding: the pressing law closes a 0.4 mm gap in 1 s.
   double press_timeout_s = 2.0;
 };

@@ -123,6 +123,12 @@ TEST(BridgeEndToEnd, TheAgentFindsTheSameLambdaThroughTheBridgeAsInSimulation) {
               d.exploration.probes, d.exploration.slides, d.exploration.moves, d.sim_s, b.exploration.probes,
               b.exploration.slides, b.exploration.moves, b.sim_s);
   for (const std::string& note : b.exploration.notes) std::printf("  bridge exploration: %s\n", note.c_str());
+  // Where the slides left the faces (what the length comes from), both ways.
+  for (const auto* run : {&d, &b}) {
+    std::printf("  %s end separate points:", run == &d ? "direct" : "bridge");
+    for (const agents::Point3& p : run->exploration.points.end_separate_points) std::printf(" (%.4f %.4f)", p.x, p.y);
+    std::printf("\n");
+  }
   for (const agents::LiftRecord& l : b.search.lifts) {
     std::printf("  bridge lift at %+.1f mm, %.1f N: outcome %d, held %d, rho_bc %.2f, hold %.2f %.2f %.2f\n",
                 l.position * 1e3, l.grasp_force, l.outcome, l.Held(), l.rho_bc.value_or(NAN), l.hold_force[0],
