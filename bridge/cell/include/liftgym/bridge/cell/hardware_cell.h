@@ -154,8 +154,9 @@ class HardwareCell final : public tactile::CellHardware {
   /// The largest of those samples by norm.
   Eigen::Vector3d DomeForceSensorPeak(tactile::Finger finger) const override;
   /// Every DAQ sample the last Step() (or Connect/Recover) took from the stream, in counter
-  /// order: the full-rate stream, stamped in time_s() from when each datagram arrived. counter
-  /// is the DAQ's sample counter; counts are not transmitted (zero).
+  /// order: the full-rate stream, stamped in time_s() from the DAQ's sample counter at its rate
+  /// (anchored to when datagrams arrive, never after one did), strictly increasing. counter is
+  /// the DAQ's sample counter; counts are not transmitted (zero).
   const std::vector<tactile::OptoForceSample>& LastCycleSamples(tactile::Finger finger) const;
   /// Counts the takes from the streams: LastCycleSamples changes when it does.
   std::uint64_t sensor_cycle() const;
