@@ -1,4 +1,5 @@
-# Bridge tests, one folder per device protocol.
+# Bridge tests, one folder per device protocol; tests/support (polling, the test server) for all.
+include_directories(${PROJECT_SOURCE_DIR}/tests)
 add_subdirectory(rtde)
 add_subdirectory(robotiq)
 add_subdirectory(optoforce)

@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "support/poll.h"
 #include "liftgym/bridge/cell/cell_config.h"
 #include "liftgym/bridge/optoforce/optoforce_udp_emulator.h"
 #include "liftgym/bridge/robotiq/model_backed_gripper.h"
@@ -39,12 +40,7 @@ inline constexpr auto kSafetyNet = std::chrono::milliseconds(10000);
 
 inline bool WaitUntil(const std::function<bool()>& pred,
                       std::chrono::milliseconds timeout = kSafetyNet) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!pred()) {
-    if (std::chrono::steady_clock::now() > deadline) return pred();
-    std::this_thread::sleep_for(1ms);
-  }
-  return true;
+  return liftgym::testing::PollUntil(pred, timeout);
 }
 
 /// Palm down above (0.75, 0) at 0.35 m, as the simulated envs' home pose: inside the default box.

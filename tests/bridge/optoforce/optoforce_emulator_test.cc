@@ -1,6 +1,7 @@
 // OptoForceUdpEmulator with the real client on loopback: commands reach the backend, streaming
 // in both pacing modes, the start's sample count, injected faults counted exactly by the
 // client (externally paced), sensor loss, and garbage that must not disturb the emulator.
+#include "support/poll.h"
 #include "liftgym/bridge/optoforce/optoforce_udp_emulator.h"
 
 #include <arpa/inet.h>
@@ -87,12 +88,7 @@ class FakeBackend : public OptoForceDaqBackend {
 };
 
 bool Eventually(const std::function<bool()>& condition) {
-  const auto deadline = std::chrono::steady_clock::now() + kLong;
-  while (!condition()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(1ms);
-  }
-  return true;
+  return liftgym::testing::PollUntil(condition, kLong);
 }
 
 OptoForceUdpEmulatorOptions External() {

@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "support/poll.h"
 #include "liftgym/bridge/rtde/rtde_emulator.h"
 #include "liftgym/bridge/rtde/rtde_protocol.h"
 
@@ -34,12 +35,7 @@ inline constexpr auto kSafetyNet = std::chrono::milliseconds(5000);
 /// Polls pred every millisecond until true or the timeout; returns pred's last value.
 inline bool WaitUntil(const std::function<bool()>& pred,
                       std::chrono::milliseconds timeout = kSafetyNet) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!pred()) {
-    if (std::chrono::steady_clock::now() > deadline) return pred();
-    std::this_thread::sleep_for(1ms);
-  }
-  return true;
+  return liftgym::testing::PollUntil(pred, timeout);
 }
 
 /// A robot whose outputs the test sets and whose inputs and watchdog calls it records.

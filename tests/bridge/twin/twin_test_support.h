@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "support/poll.h"
 #include "liftgym/bridge/rtde/rtde_client.h"
 #include "liftgym/bridge/twin/digital_twin.h"
 #include "liftgym/bridge/ur_control_registers.h"
@@ -31,15 +32,10 @@ inline constexpr auto kSafetyNet = std::chrono::milliseconds(20000);
 
 inline bool WaitUntil(const std::function<bool()>& pred,
                       std::chrono::milliseconds timeout = kSafetyNet) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!pred()) {
-    if (std::chrono::steady_clock::now() > deadline) return pred();
-    std::this_thread::sleep_for(1ms);
-  }
-  return true;
+  return liftgym::testing::PollUntil(pred, timeout);
 }
 
-/// object01 at a fixed pose (centre (0.75, 0), axis along world x), seed 1, 4x real time.
+/// object01 at a fixed pose (centre (0.75, 0), axis along world x), seed 1, 2x real time.
 inline DigitalTwinOptions TestOptions() {
   DigitalTwinOptions o;
   o.object = "object01";
